@@ -1,0 +1,36 @@
+"""Exception types of drake-cable.
+
+Every error a user can cause with bad input (a model file, a scenario, a trajectory, a
+hardware fault) is raised as one of these, with a message that names the file or object,
+the field and what is wrong.
+"""
+
+from __future__ import annotations
+
+
+class DrakeCableError(Exception):
+    """Base class of every error raised by drake-cable for bad input."""
+
+
+class ModelError(DrakeCableError):
+    """A robot model file is invalid.
+
+    Attributes:
+        file: the model file (or "<string>" for in-memory data).
+        field: dotted path of the offending field, e.g. ``bodies[1].joint.parent``.
+        reason: what is wrong with it.
+    """
+
+    def __init__(self, file: str, field: str, reason: str):
+        self.file = str(file)
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{self.file}: {field}: {reason}" if field else f"{self.file}: {reason}")
+
+
+class ScenarioError(DrakeCableError):
+    """A scenario file or scenario object is invalid."""
+
+
+class TrajectoryError(DrakeCableError):
+    """A reference trajectory is invalid or cannot be followed by the robot."""

@@ -1,0 +1,28 @@
+"""Static actuation: the actuation that holds a robot at rest."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+from drake_cable.model.robot import CableRobot
+
+
+def minimum_norm_actuation(robot: CableRobot, q) -> np.ndarray | None:
+    """The minimum-norm a with B(q) a = G(q) and a_min ≤ a ≤ a_max, or None if infeasible.
+
+    Holding q at rest needs M q̈ + C + G = B a with q̈ = 0, q̇ = 0, i.e. B a = G. Solved as a
+    small QP (Clarabel); used for initial tensions and as a test oracle.
+    """
+    B = robot.actuation_matrix(q)
+    G = robot.gravity(q)
+    a_min, a_max = robot.actuation_bounds()
+    prog = MathematicalProgram()
+    a = prog.NewContinuousVariables(B.shape[1], "a")
+    prog.AddQuadraticCost(2.0 * np.eye(B.shape[1]), np.zeros(B.shape[1]), a, is_convex=True)
+    prog.AddLinearEqualityConstraint(B, G, a)
+    prog.AddBoundingBoxConstraint(a_min, a_max, a)
+    result = ClarabelSolver().Solve(prog)
+    if not result.is_success():
+        return None
+    return result.GetSolution(a)

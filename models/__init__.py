@@ -1,0 +1,1 @@
+"""Robot model files shipped with drake-cable (one folder per robot); see README.md here."""

@@ -1,0 +1,108 @@
+"""The cable force system: forces equal −Lᵀf + Aτ, energy is conserved, statics hold."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import MultibodyForces
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.systems.cable_actuation import CableActuation
+from drake_cable.systems.robot_plant import add_cable_robot
+
+
+def applied_generalized_force(robot, mode, q, a):
+    """The generalized force (Drake order) the system applies, spatial forces included."""
+    system = CableActuation(robot, force_mode=mode)
+    ctx = system.CreateDefaultContext()
+    x = np.concatenate([robot.info.to_drake_q(q), np.zeros(robot.plant.num_velocities())])
+    system.GetInputPort("plant_state").FixValue(ctx, x)
+    system.GetInputPort("actuation").FixValue(ctx, a)
+    plant = robot.plant
+    pctx = plant.CreateDefaultContext()
+    plant.SetPositions(pctx, x[: plant.num_positions()])
+    forces = MultibodyForces(plant)
+    for esf in system.GetOutputPort("spatial_forces").Eval(ctx):
+        body = plant.get_body(esf.body_index)
+        R_WB = body.EvalPoseInWorld(pctx).rotation()
+        body.AddInForce(pctx, R_WB @ esf.p_BoBq_B, esf.F_Bq_W, plant.world_frame(), forces)
+    total = plant.CalcGeneralizedForces(pctx, forces)
+    return total + system.GetOutputPort("generalized_forces").Eval(ctx)
+
+
+@pytest.mark.parametrize("mode", ["spatial", "generalized"])
+def test_applied_force_equals_minus_LT_f_plus_A_tau(robots, branching, mode):
+    rng = np.random.default_rng(7)
+    for robot in list(robots.values()) + [branching]:
+        q = robot.q_initial + 0.1 * rng.uniform(-1, 1, robot.n)
+        f = rng.uniform(-20, 60, robot.m)  # some negative: they must be clamped to zero
+        tau = rng.uniform(-3, 3, robot.p)
+        applied = applied_generalized_force(robot, mode, q, np.concatenate([f, tau]))
+        expected = -robot.cable_jacobian(q).T @ np.maximum(f, 0.0) + robot.direct_actuation_matrix @ tau
+        np.testing.assert_allclose(robot.info.from_drake_v(applied), expected, atol=1e-10, err_msg=robot.name)
+
+
+def test_non_finite_actuation_applies_nothing(robots):
+    robot = robots["spiderarm"]
+    a = np.full(robot.m + robot.p, np.nan)
+    for mode in ("spatial", "generalized"):
+        applied = applied_generalized_force(robot, mode, robot.q_initial, a)
+        np.testing.assert_array_equal(applied, 0.0)
+
+
+def simulator_with_constant_actuation(robot, a, time_step=0.0):
+    builder = DiagramBuilder()
+    systems = add_cable_robot(builder, robot, time_step=time_step)
+    source = builder.AddSystem(ConstantVectorSource(a))
+    builder.Connect(source.get_output_port(), systems.actuation.GetInputPort("actuation"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    plant_ctx = systems.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    return diagram, simulator, systems.plant, plant_ctx
+
+
+def test_zero_tensions_conserve_energy(robots, branching):
+    rng = np.random.default_rng(8)
+    for robot in list(robots.values()) + [branching]:
+        _, sim, plant, pctx = simulator_with_constant_actuation(robot, np.zeros(robot.m + robot.p))
+        plant.SetPositions(pctx, robot.info.to_drake_q(robot.q_initial))
+        plant.SetVelocities(pctx, 0.5 * rng.standard_normal(robot.n))
+        ApplySimulatorConfig(
+            SimulatorConfig(integration_scheme="runge_kutta5", accuracy=1e-10, max_step_size=0.01), sim
+        )
+
+        def energy():
+            return plant.CalcKineticEnergy(pctx) + plant.CalcPotentialEnergy(pctx)
+
+        e0 = energy()
+        sim.AdvanceTo(2.0)
+        assert abs(energy() - e0) < 1e-6 * abs(e0), robot.name
+        assert plant.CalcKineticEnergy(pctx) > 1e-4  # it really moved
+
+
+def test_minimum_norm_static_tensions_hold_the_robot_at_rest(robots):
+    for robot in robots.values():
+        a = minimum_norm_actuation(robot, robot.q_initial)
+        assert a is not None, robot.name
+        a_min, a_max = robot.actuation_bounds()
+        assert np.all(a >= a_min - 1e-9) and np.all(a <= a_max + 1e-9)
+        diagram, sim, plant, pctx = simulator_with_constant_actuation(robot, a)
+        plant.SetPositions(pctx, robot.info.to_drake_q(robot.q_initial))
+        derivatives = diagram.EvalTimeDerivatives(sim.get_context())
+        vdot = derivatives.get_vector().CopyToVector()[plant.num_positions() : plant.num_multibody_states()]
+        assert np.abs(vdot).max() < 1e-6, robot.name
+        # and the unforced robot does accelerate (the test is not vacuous)
+        diagram0, sim0, plant0, pctx0 = simulator_with_constant_actuation(robot, np.zeros_like(a))
+        plant0.SetPositions(pctx0, robot.info.to_drake_q(robot.q_initial))
+        vdot0 = diagram0.EvalTimeDerivatives(sim0.get_context()).get_vector().CopyToVector()
+        assert np.abs(vdot0[plant0.num_positions() :]).max() > 1e-2
+
+
+def test_discrete_plant_holds_statics_too(robots):
+    robot = robots["spiderarm"]
+    a = minimum_norm_actuation(robot, robot.q_initial)
+    _, sim, plant, pctx = simulator_with_constant_actuation(robot, a, time_step=1e-3)
+    plant.SetPositions(pctx, robot.q_initial)
+    sim.AdvanceTo(1.0)
+    np.testing.assert_allclose(plant.GetPositions(pctx), robot.q_initial, atol=1e-6)
