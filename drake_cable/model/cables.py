@@ -85,6 +85,23 @@ def _pulley_exit_point(F, a, R, B):
 
 
 @njit(cache=True)
+def pulley_exit_jacobian(F, a, R, B):
+    """(3, 3) ∂A/∂B of a swivel pulley's leaving point, by central differences (h = 1e-6 m)."""
+    J = np.empty((3, 3))
+    h = 1e-6
+    for k in range(3):
+        Bp = B.copy()
+        Bm = B.copy()
+        Bp[k] += h
+        Bm[k] -= h
+        Ap, _ = _pulley_exit_point(F, a, R, Bp)
+        Am, _ = _pulley_exit_point(F, a, R, Bm)
+        for r in range(3):
+            J[r, k] = (Ap[r] - Am[r]) / (2.0 * h)
+    return J
+
+
+@njit(cache=True)
 def _cable_geometry(
     X,
     point_group,
@@ -132,6 +149,20 @@ def _cable_geometry(
         u[j, 0], u[j, 1], u[j, 2] = d0 / ln, d1 / ln, d2 / ln
         lengths[seg_cable[j]] += ln
     return P, u, seg_len, lengths
+
+
+@njit(cache=True)
+def _cable_jacobian_rows(u, Jp, seg_start, seg_end, seg_cable, m):
+    """L[c] = Σ over c's segments of uᵀ(J_end − J_start) (world and pulley points: J = 0)."""
+    nv = Jp.shape[2]
+    L = np.zeros((m, nv))
+    for j in range(seg_start.shape[0]):
+        a, b, c = seg_start[j], seg_end[j], seg_cable[j]
+        for k in range(3):
+            uk = u[j, k]
+            for v in range(nv):
+                L[c, v] += uk * (Jp[b, k, v] - Jp[a, k, v])
+    return L
 
 
 @njit(cache=True)
@@ -217,6 +248,10 @@ class CableRouting:
                 seg_cable.append(c)
         self.n_points = len(fixed)
         self.point_body = owner
+        #: per point: "world", "body" or "pulley" (a pulley's slot holds its leaving point A)
+        self.point_kind = ["body" if o != WORLD else "world" for o in owner]
+        for slot in pulley_slot:
+            self.point_kind[slot] = "pulley"
         group_names = list(dict.fromkeys(o for o in owner if o != WORLD))
         self.group_bodies = [info.bodies[name] for name in group_names]
         self.group_points = [np.array([i for i, o in enumerate(owner) if o == name]) for name in group_names]
@@ -236,6 +271,7 @@ class CableRouting:
         self._pulley_R = np.array(pulley_R, dtype=float)
         self._pulley_cable = np.array(pulley_cable, dtype=np.int64)
         self._world = self.plant.world_frame()
+        self._jacobian_buffer = np.zeros((self.n_points, 3, self.nv))  # world/pulley rows stay 0
 
     @property
     def has_pulleys(self) -> bool:
@@ -244,6 +280,23 @@ class CableRouting:
     def pulley_parameters(self):
         """(cable indices, F, axis, radius) of the pulley-started cables."""
         return self._pulley_cable, self._pulley_F, self._pulley_axis, self._pulley_R
+
+    def point_jacobian(self, index: int, points: np.ndarray, point_jacobians: np.ndarray) -> np.ndarray:
+        """(3, n) translational Jacobian of attachment point ``index`` (any column order).
+
+        World points have a zero Jacobian; a pulley's leaving point A moves with the next
+        point B: J_A = (∂A/∂B) J_B.
+        """
+        kind = self.point_kind[index]
+        if kind == "body":
+            return point_jacobians[index]
+        if kind == "world":
+            return np.zeros(point_jacobians.shape[1:])
+        k = int(np.flatnonzero(self._pulley_slot == index)[0])
+        dA_dB = pulley_exit_jacobian(
+            self._pulley_F[k], self._pulley_axis[k], self._pulley_R[k], points[self._pulley_next[k]]
+        )
+        return dA_dB @ point_jacobians[self._pulley_next[k]]
 
     def group_poses(self, context) -> np.ndarray:
         """(n_groups, 3, 4) world poses [R | p] of the bodies carrying attachments."""
@@ -292,6 +345,19 @@ class CableRouting:
                 L = np.zeros((self.m, self.nv))
                 np.add.at(L, self.segment_cable, rows)
         return CableState(P, P[self.segment_start_index], P[self.segment_end_index], u, lengths, L, Jp)
+
+    def jacobian(self, context) -> np.ndarray:
+        """(m, nv) cable Jacobian L alone (Drake velocity order), with the least overhead."""
+        _, u, _, _ = self._geometry(self.group_poses(context))
+        Jp = self._jacobian_buffer
+        for body, idx, P_B in zip(self.group_bodies, self.group_points, self._group_P_B):
+            J = self.plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, body.body_frame(), P_B, self._world, self._world
+            )
+            Jp[idx] = J.reshape(len(idx), 3, self.nv)
+        return _cable_jacobian_rows(
+            u, Jp, self.segment_start_index, self.segment_end_index, self.segment_cable, self.m
+        )
 
     def body_wrenches(self, context, tensions: np.ndarray) -> np.ndarray:
         """(n_groups, 6) wrenches [torque; force] of the tensions about each body origin

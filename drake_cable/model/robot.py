@@ -13,7 +13,6 @@ For speed a control tick gets every term from one context update with :meth:`Cab
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from drake_cable.errors import ModelError
 from drake_cable.model.cables import CableRouting, CableState
 from drake_cable.model.plant import PlantInfo, build_plant
 from drake_cable.model.schema import JOINT_TYPES, WORLD, RobotSpec, load_spec
+from drake_cable.rotations import rotation_to_rpy
 
 
 @dataclass
@@ -40,7 +40,10 @@ class TickTerms:
         R: (3, 3) world orientation of the operational body (pose spaces), else None.
         cable_segments: (S, 2, 3) world end points (base end first) of every cable segment.
         segment_cable: (S,) cable index of each segment.
-        cable_point_jacobians: (N, 3, n) translational Jacobians of the attachment points.
+        cable_points: (N, 3) world positions of the attachment points (pulley slots hold the
+            leaving point A).
+        cable_point_jacobians: (N, 3, n) translational Jacobians of the attachment points
+            (zero for world and pulley points).
         link_segments: (k, 2, 3) world end points of the configured body segments.
     """
 
@@ -58,6 +61,7 @@ class TickTerms:
     R: np.ndarray | None
     cable_segments: np.ndarray
     segment_cable: np.ndarray
+    cable_points: np.ndarray
     cable_point_jacobians: np.ndarray
     link_segments: np.ndarray
 
@@ -105,21 +109,6 @@ def load_robot(name_or_path: str | Path | RobotSpec, *, time_step: float = 0.0) 
         name_or_path if isinstance(name_or_path, RobotSpec) else load_spec(resolve_model_path(name_or_path))
     )
     return CableRobot(spec, time_step=time_step)
-
-
-def roll_pitch_yaw(R: np.ndarray) -> np.ndarray:
-    """Roll-pitch-yaw angles [rad] of a rotation matrix, R = Rz(yaw)·Ry(pitch)·Rx(roll).
-
-    Same extraction as CASPR's ``pose_euler_xyz`` operational space (and Drake's
-    ``RollPitchYaw``): roll = atan2(R32, R33), pitch = atan2(−R31, √(R11² + R21²)),
-    yaw = atan2(R21, R11); at the gimbal (√(R11² + R21²) < 1e-6) yaw = 0 and
-    roll = atan2(−R23, R22).
-    """
-    c = math.hypot(R[0, 0], R[1, 0])
-    pitch = math.atan2(-R[2, 0], c)
-    if c < 1e-6:
-        return np.array([math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0])
-    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
 
 
 def _ancestors(spec: RobotSpec, body: str) -> list[str]:
@@ -265,7 +254,14 @@ class CableRobot:
     def cable_jacobian(self, q) -> np.ndarray:
         """(m, n) L = ∂l/∂q."""
         self._set_q(q)
-        return self._cols(self.cables.evaluate(self._ctx).L)
+        return self._cols(self.cables.jacobian(self._ctx))
+
+    def cable_jacobian_fast(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`cable_jacobian` without input checks, for hot loops (finite differences).
+        ``q`` must be a float array of shape (n,)."""
+        self.plant.SetPositions(self._ctx, q if self.info.identity else self.info.to_drake_q(q))
+        self._q_key = None
+        return self._cols(self.cables.jacobian(self._ctx))
 
     def actuation_matrix(self, q) -> np.ndarray:
         """(n, m+p) B = [−Lᵀ, A]; A selects the directly actuated coordinates."""
@@ -300,6 +296,18 @@ class CableRobot:
         """(r,) x = s2(q): selected world position axes [m], or position + roll-pitch-yaw [rad]."""
         self._set_q(q)
         return self._operational(self._ctx)[0]
+
+    def operational_frame(self, q) -> tuple[np.ndarray, np.ndarray | None]:
+        """(x, R): the operational coordinates and, for a pose space, the body's world
+        orientation (3, 3) (else None)."""
+        self._set_q(q)
+        return self._operational(self._ctx)
+
+    def operational_point(self, q) -> np.ndarray:
+        """(3,) world position of the operational point (all three axes) [m]."""
+        self._set_q(q)
+        X = self._op_body.EvalPoseInWorld(self._ctx).GetAsMatrix34()
+        return X[:, :3] @ self._op_offset[:, 0] + X[:, 3]
 
     def operational_jacobian(self, q) -> np.ndarray:
         """(r, n) J with ẋ = J q̇; for a pose the angular rows give world angular velocity."""
@@ -358,6 +366,7 @@ class CableRobot:
             R=R,
             cable_segments=np.stack([cs.segment_start, cs.segment_end], axis=1),
             segment_cable=self.cables.segment_cable,
+            cable_points=cs.points,
             cable_point_jacobians=Jp,
             link_segments=self._link_segments() if link_segments else np.zeros((0, 2, 3)),
         )
@@ -372,7 +381,7 @@ class CableRobot:
         R = X[:, :3]
         p = R @ self._op_offset[:, 0] + X[:, 3]
         if self._op_pose:
-            return np.concatenate([p, roll_pitch_yaw(R)]), R
+            return np.concatenate([p, rotation_to_rpy(R)]), R
         return (p if self._op_all_axes else p[self._op_rows]), None
 
     def _op_jacobian(self) -> np.ndarray:

@@ -36,17 +36,21 @@ _ZERO3 = np.zeros(3)
 class CableActuation(LeafSystem):
     """Applies −Lᵀ f + A τ to a plant built from ``robot``'s model (see module docstring)."""
 
-    def __init__(self, robot: CableRobot, plant=None, force_mode: str = "spatial"):
+    def __init__(self, robot: CableRobot, force_mode: str = "spatial"):
         super().__init__()
         if force_mode not in FORCE_MODES:
             raise ValueError(f"force_mode must be one of {FORCE_MODES}, got {force_mode!r}")
-        self._robot = robot
-        # Kinematics run on the robot's own plant with a private context; ``plant`` (the
-        # simulated one) is built from the same model, so their coordinates coincide.
+        # Kinematics run on the robot's own plant with a private context; the simulated plant
+        # is built from the same model, so their coordinates coincide.
         self._plant = robot.plant
         self._ctx = self._plant.CreateDefaultContext()
         self._routing = robot.cables
-        self._group_indices = [b.index() for b in robot.cables.group_bodies]
+        self._forces = []  # one force per body carrying attachments, updated in place
+        for body in robot.cables.group_bodies:
+            esf = ExternallyAppliedSpatialForce()
+            esf.body_index = body.index()
+            esf.p_BoBq_B = _ZERO3
+            self._forces.append(esf)
         self._mode = force_mode
         self._m = robot.m
         self._nq = self._plant.num_positions()
@@ -82,13 +86,9 @@ class CableActuation(LeafSystem):
         x = self._state.Eval(context)
         self._plant.SetPositions(self._ctx, x[: self._nq])
         wrenches = self._routing.body_wrenches(self._ctx, f)
-        forces = []
-        for body_index, w in zip(self._group_indices, wrenches):
-            esf = ExternallyAppliedSpatialForce()
-            esf.body_index = body_index
-            esf.p_BoBq_B = _ZERO3
+        forces = self._forces
+        for esf, w in zip(forces, wrenches):
             esf.F_Bq_W = SpatialForce(w[:3], w[3:])
-            forces.append(esf)
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
@@ -97,6 +97,6 @@ class CableActuation(LeafSystem):
         if self._mode == "generalized":
             x = self._state.Eval(context)
             self._plant.SetPositions(self._ctx, x[: self._nq])
-            L = self._routing.evaluate(self._ctx, jacobian=True).L
+            L = self._routing.jacobian(self._ctx)
             gen = gen - L.T @ f
         output.SetFromVector(gen)

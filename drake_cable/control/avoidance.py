@@ -1,0 +1,73 @@
+"""Avoidance of undesirable situations (TCST 2023 §V.C): what every avoidance function
+returns, and how several are combined.
+
+Each function h(q) (larger is better) yields
+
+* the avoiding acceleration (the paper's eq. for q̈_A): q̈_a = (k₁ ∇hᵀ − q̇) / T_s;
+* a weight w ∈ [0, 1] in the combination q̈_A = Σ_i w_i q̈_a,i (the paper's weighted form;
+  manipulability has w = 1, distance-type functions the sigmoid
+  w = 1 / (1 + exp(λ_w (h − ε_buf))));
+* a hard velocity-level row ∇h (q̇ + T_s q̈) ≥ ε, active while h ≤ h_min + Δh (the paper's
+  hard linear constraint, with q̇ = q̇_p + T_s q̈).
+
+The functions are plain objects evaluated on a :class:`~drake_cable.model.robot.TickTerms`,
+free of the systems framework.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class AvoidanceResult:
+    """One avoidance function evaluated at one tick.
+
+    Attributes:
+        name: the function's name.
+        h: h(q). gradient: (n,) ∂h/∂q.
+        weight: w in q̈_A = Σ w_i q̈_a,i.
+        qdd: (n,) the avoiding acceleration q̈_a = (k₁∇hᵀ − q̇)/T_s.
+        hard_active: whether the hard row ∇h(q̇ + T_s q̈) ≥ ε is imposed this tick.
+        epsilon: ε of the hard row (minimum rate of increase of h).
+        detail: function-specific extras for diagnostics (e.g. the closest pair).
+    """
+
+    name: str
+    h: float
+    gradient: np.ndarray
+    weight: float
+    qdd: np.ndarray
+    hard_active: bool
+    epsilon: float
+    detail: dict
+
+
+def sigmoid_weight(h: float, buffer: float, lambda_w: float) -> float:
+    """w = 1 / (1 + exp(λ_w (h − ε_buf))): ≈ 0 well above the buffer, → 1 below it."""
+    z = lambda_w * (h - buffer)
+    if z > 700.0:
+        return 0.0
+    return 1.0 / (1.0 + math.exp(z))
+
+
+def avoiding_acceleration(gradient: np.ndarray, v: np.ndarray, k1: float, period: float) -> np.ndarray:
+    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s (TCST 2023, eq. for the avoiding acceleration)."""
+    return (k1 * gradient - v) / period
+
+
+def hard_row_active(h: float, hard_limit: float | None, hard_band: float) -> bool:
+    """The hard row is imposed while h ≤ h_min + Δh (and never when h_min is None)."""
+    return hard_limit is not None and h <= hard_limit + hard_band
+
+
+def combine(results: list[AvoidanceResult], n: int) -> np.ndarray:
+    """q̈_A = Σ_i w_i q̈_a,i (zero when there is no avoidance function)."""
+    qdd = np.zeros(n)
+    for r in results:
+        if r.weight > 0.0:
+            qdd += r.weight * r.qdd
+    return qdd

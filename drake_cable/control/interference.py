@@ -1,0 +1,167 @@
+"""Avoidance of cable-link (and link-link) interference (TCST 2023 §V.C.2).
+
+Cables and links are line segments: every cable segment (base end → distal end; a pulley
+cable's segment starts at the pulley's leaving point A) and each body's ``segment`` from the
+model file. h(q) = δ_min(q), the smallest segment-segment distance over
+
+* every cable segment × every body in ``cable_bodies`` (SpiderArm: 8 cables × the 6 UR3 links
+  = 48 pairs), and
+* every pair in ``body_pairs`` (FASTKIT: the platform point to each base post).
+
+Bodies a cable attaches to should not be listed (the distance is 0 at the attachment). All
+segments of multi-segment cables are checked (CASPR checks only the first).
+
+∇δ_min is analytic for the closest pair: with closest points p (on the first segment, at s)
+and q (second segment, at t) and n̂ = (p − q)/δ, ∇δ = n̂ᵀ(J_p − J_q), J_p = (1 − s)J_P0 + s J_P1
+(envelope theorem; exact wherever the closest pair and its closest points are unique).
+The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
+"""
+
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drake_cable.control.avoidance import (
+    AvoidanceResult,
+    avoiding_acceleration,
+    hard_row_active,
+    sigmoid_weight,
+)
+from drake_cable.control.segments import segment_distances
+
+
+@dataclass
+class InterferenceSettings:
+    """Settings of the interference avoidance (TCST 2023: buffer 0.2 m and hard limit 0.1 m for
+    SpiderArm; λ_w, k₁, the hard band and ε are not given, ours are documented in docs/).
+
+    Attributes:
+        enabled: include the term.
+        cable_bodies: bodies whose segments are checked against every cable segment.
+        body_pairs: [body_a, body_b] pairs whose segments are checked against each other.
+        buffer: ε_buf of the sigmoid weight [m].
+        lambda_w: λ_w of the sigmoid weight [1/m].
+        k1: gain of q̈_a = (k₁∇δ − q̇)/T_s [1/s].
+        hard_limit: δ below which the run is stopped (the paper's hard limit) [m].
+        hard_band: the hard row ∇δ(q̇ + T_s q̈) ≥ ε is imposed while δ_min ≤ hard_limit + hard_band [m].
+        epsilon: ε of the hard row [m/s].
+    """
+
+    enabled: bool = False
+    cable_bodies: list[str] = field(default_factory=list)
+    body_pairs: list[list[str]] = field(default_factory=list)
+    buffer: float = 0.2
+    lambda_w: float = 200.0
+    k1: float = 1.0
+    hard_limit: float = 0.1
+    hard_band: float = 0.02
+    epsilon: float = 0.0
+
+
+class InterferenceAvoidance:
+    """h(q) = δ_min(q); see the module docstring."""
+
+    name = "interference"
+
+    def __init__(self, robot, settings: InterferenceSettings, period: float):
+        self.robot = robot
+        self.settings = settings
+        self.period = period
+        names = robot.link_segment_bodies
+        for body in settings.cable_bodies + [b for pair in settings.body_pairs for b in pair]:
+            if body not in names:
+                raise ValueError(
+                    f"interference: body {body!r} has no segment in the model (bodies with segments: {', '.join(names)})"
+                )
+        for pair in settings.body_pairs:
+            if len(pair) != 2:
+                raise ValueError(f"interference.body_pairs: expected [body_a, body_b], got {pair}")
+        n_seg = len(robot.cables.segment_cable)
+        # Pair tables: first segment (a cable segment index, or a link index when the pair is
+        # link-link) and second segment (always a link index).
+        cable_seg, cable_link = [], []
+        for k in (names.index(b) for b in settings.cable_bodies):
+            for s in range(n_seg):
+                cable_seg.append(s)
+                cable_link.append(k)
+        self._cable_seg = np.array(cable_seg, dtype=int)
+        self._cable_link = np.array(cable_link, dtype=int)
+        self._pair_a = np.array([names.index(a) for a, _ in settings.body_pairs], dtype=int)
+        self._pair_b = np.array([names.index(b) for _, b in settings.body_pairs], dtype=int)
+        self.n_pairs = len(cable_seg) + len(self._pair_a)
+        if self.n_pairs == 0:
+            raise ValueError("interference: enabled but no cable_bodies or body_pairs configured")
+        self._segments_B = {b.name: b.segment for b in robot.spec.bodies if b.segment is not None}
+        self._link_names = names
+        self._routing = robot.cables
+
+    def pair_label(self, index: int) -> str:
+        """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
+        nc = len(self._cable_seg)
+        if index < nc:
+            cable = self.robot.cable_names[self.robot.cables.segment_cable[self._cable_seg[index]]]
+            return f"cable {cable} - {self._link_names[self._cable_link[index]]}"
+        i = index - nc
+        return f"{self._link_names[self._pair_a[i]]} - {self._link_names[self._pair_b[i]]}"
+
+    def distances(self, cable_segments: np.ndarray, link_segments: np.ndarray):
+        """(δ (n_pairs,), s, t) for the current segments."""
+        first = np.concatenate([cable_segments[self._cable_seg], link_segments[self._pair_a]])
+        second = np.concatenate([link_segments[self._cable_link], link_segments[self._pair_b]])
+        return segment_distances(first[:, 0], first[:, 1], second[:, 0], second[:, 1])
+
+    def _link_jacobians(self, link: int) -> np.ndarray:
+        name = self._link_names[link]
+        return self.robot.body_point_jacobian(name, self._segments_B[name])
+
+    def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
+        nc = len(self._cable_seg)
+        if index < nc:
+            seg = self._cable_seg[index]
+            P = terms.cable_segments[seg]
+            i0, i1 = self._routing.segment_start_index[seg], self._routing.segment_end_index[seg]
+            Jp = terms.cable_point_jacobians
+            J0 = self._routing.point_jacobian(i0, terms.cable_points, Jp)
+            J1 = self._routing.point_jacobian(i1, terms.cable_points, Jp)
+            Q = terms.link_segments[self._cable_link[index]]
+            JQ = self._link_jacobians(self._cable_link[index])
+        else:
+            i = index - nc
+            P = terms.link_segments[self._pair_a[i]]
+            J0, J1 = self._link_jacobians(self._pair_a[i])
+            Q = terms.link_segments[self._pair_b[i]]
+            JQ = self._link_jacobians(self._pair_b[i])
+        p = P[0] + s * (P[1] - P[0])
+        q = Q[0] + t * (Q[1] - Q[0])
+        d = p - q
+        dist = float(np.sqrt(d @ d))
+        if dist < 1e-12:
+            return np.zeros(self.robot.n)
+        Jp = (1.0 - s) * J0 + s * J1
+        Jq = (1.0 - t) * JQ[0] + t * JQ[1]
+        return (d / dist) @ (Jp - Jq)
+
+    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
+        """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
+        hard row is active (else zeros)."""
+        st = self.settings
+        dist, s, t = self.distances(terms.cable_segments, terms.link_segments)
+        i = int(np.argmin(dist))
+        h = float(dist[i])
+        hard = hard_row_active(h, st.hard_limit, st.hard_band)
+        weight = sigmoid_weight(h, st.buffer, st.lambda_w)
+        if hard or (need_gradient and weight > 0.0):
+            grad = self._gradient(terms, i, float(s[i]), float(t[i]))
+        else:
+            grad = np.zeros(self.robot.n)
+        return AvoidanceResult(
+            name=self.name,
+            h=h,
+            gradient=grad,
+            weight=weight,
+            qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period),
+            hard_active=hard,
+            epsilon=st.epsilon,
+            detail={"pair": i, "distances": dist},
+        )

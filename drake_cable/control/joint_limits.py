@@ -1,0 +1,95 @@
+"""Avoidance of joint limits, in margin form.
+
+The paper's h = ½(q − q_max)² beyond the limits, 0 inside, grows *past* the limit, so
+"increasing h" would push further out; like CASPR we use the signed worst-case margin
+
+    h(q) = min_j min(q_max,j − q_j, q_j − q_min,j)
+
+over the coordinates with finite limits, whose gradient is −e_j (upper limit) or +e_j (lower
+limit) for the worst coordinate j. Its weight is the sigmoid w = 1/(1 + exp(λ (h − buffer))),
+so the term fades in as a joint comes within ``buffer`` of a limit.
+"""
+
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_cable.control.avoidance import (
+    AvoidanceResult,
+    avoiding_acceleration,
+    hard_row_active,
+    sigmoid_weight,
+)
+
+
+@dataclass
+class JointLimitSettings:
+    """Settings of the joint-limit avoidance (values the paper leaves open are ours).
+
+    Attributes:
+        enabled: include the term.
+        coordinates: model-order coordinate indices to guard (default: all with finite limits).
+        buffer: margin at which the weight reaches ½ [rad or m].
+        lambda_w: steepness of the weight [1/rad or 1/m].
+        k1: gain of q̈_a = (k₁∇h − q̇)/T_s [1/s].
+        hard_limit: margin of the hard row (0 = at the limit), or None for no hard row.
+        hard_band: the hard row is imposed while h ≤ hard_limit + hard_band.
+        epsilon: ε, minimum rate of increase of the margin imposed by the hard row.
+    """
+
+    enabled: bool = False
+    coordinates: list[int] | None = None
+    buffer: float = 0.1
+    lambda_w: float = 100.0
+    k1: float = 1.0
+    hard_limit: float | None = 0.0
+    hard_band: float = 0.02
+    epsilon: float = 0.0
+
+
+class JointLimitAvoidance:
+    """h(q) = the worst margin to the joint limits; see the module docstring."""
+
+    name = "joint_limits"
+
+    def __init__(self, robot, settings: JointLimitSettings, period: float):
+        self.settings = settings
+        self.period = period
+        finite = np.flatnonzero(np.isfinite(robot.q_min) & np.isfinite(robot.q_max))
+        coords = finite if settings.coordinates is None else np.asarray(settings.coordinates, dtype=int)
+        bad = [c for c in coords if c < 0 or c >= robot.n or c not in finite]
+        if bad:
+            raise ValueError(f"joint_limits.coordinates: {bad} are not coordinates with finite limits")
+        self.coordinates = coords
+        self.q_min = robot.q_min[coords]
+        self.q_max = robot.q_max[coords]
+        self.n = robot.n
+
+    def margin(self, q: np.ndarray) -> tuple[float, int, float]:
+        """(h, worst coordinate, gradient sign) at q."""
+        qc = q[self.coordinates]
+        upper = self.q_max - qc
+        lower = qc - self.q_min
+        iu, il = int(np.argmin(upper)), int(np.argmin(lower))
+        if upper[iu] <= lower[il]:
+            return float(upper[iu]), int(self.coordinates[iu]), -1.0
+        return float(lower[il]), int(self.coordinates[il]), 1.0
+
+    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
+        """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
+        hard row is active (else zeros)."""
+        s = self.settings
+        h, j, sign = self.margin(terms.q)
+        grad = np.zeros(self.n)
+        grad[j] = sign
+        return AvoidanceResult(
+            name=self.name,
+            h=h,
+            gradient=grad,
+            weight=sigmoid_weight(h, s.buffer, s.lambda_w),
+            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period),
+            hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
+            epsilon=s.epsilon,
+            detail={"coordinate": j},
+        )

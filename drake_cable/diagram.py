@@ -1,0 +1,203 @@
+"""Build the diagram of a scenario: trajectory source → reactive controller → cables → plant,
+with the plant's state fed back (true state), plus per-tick loggers.
+
+``build_diagram(scenario)`` returns a :class:`CableRobotDiagram` that holds the systems, a
+:class:`~pydrake.systems.analysis.Simulator` configured as the scenario says, and a saved
+initial context, so that many runs (ILC rollouts) reuse one diagram: reset with
+:meth:`CableRobotDiagram.reset`, set θ, advance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from drake_cable import trajectories as tr
+from drake_cable.errors import ScenarioError, TrajectoryError
+from drake_cable.model.robot import CableRobot, load_robot
+from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.scenario import Scenario, TrajectoryConfig
+from drake_cable.systems.controller import ReactiveController
+from drake_cable.systems.robot_plant import add_cable_robot
+
+
+class _AxesTrajectory(tr.Trajectory):
+    """A 3-D position trajectory restricted to some world axes (operational spaces with a
+    subset of x, y, z)."""
+
+    def __init__(self, inner: tr.Trajectory, rows: np.ndarray):
+        self.inner = inner
+        self.rows = rows
+        self.dimension = len(rows)
+        self.duration = inner.duration
+        self.is_pose = False
+
+    def _evaluate(self, t):
+        x, xd, xdd = self.inner.evaluate(t)
+        return x[self.rows], xd[self.rows], xdd[self.rows]
+
+
+def _kwargs(config: TrajectoryConfig, names: tuple[str, ...]) -> dict:
+    return {k: getattr(config, k) for k in names if getattr(config, k) is not None}
+
+
+def make_trajectory(config: TrajectoryConfig, robot: CableRobot, q0: np.ndarray) -> tr.Trajectory:
+    """The reference trajectory of a scenario, starting at x0 = s2(q0)."""
+    start = robot.operational_point(q0)
+    shape = config.shape
+    plane = {} if config.plane is None else {"plane": config.plane}
+    T = config.duration
+    try:
+        if shape == "star":
+            position = tr.star_trajectory(
+                start, vertices=config.vertices, segment_durations=config.segment_durations, scale=config.scale, **plane
+            )
+        elif shape == "rectangular":
+            position = tr.rectangular_trajectory(start, config.width, config.height, T, **plane)
+        elif shape == "waypoints":
+            if not config.points or not config.segment_durations:
+                raise TrajectoryError("waypoints need 'points' (offsets from x0) and 'segment_durations'")
+            points = start + np.vstack([np.zeros(3), np.asarray(config.points, dtype=float)])
+            position = tr.QuinticWaypoints(points, config.segment_durations)
+        elif shape == "hold":
+            position = tr.Hold(start, T)
+        else:
+            path = {
+                "rose": lambda: tr.Rose(**_kwargs(config, ("amplitude", "petals")), **plane),
+                "cylinder_sine": lambda: tr.CylinderSineWave(**_kwargs(config, ("radius", "height", "waves")), **plane),
+                "spherical_helix": lambda: tr.SphericalHelix(**_kwargs(config, ("radius", "height", "turns")), **plane),
+                "toroidal": lambda: tr.Toroidal(
+                    **_kwargs(config, ("major_radius", "minor_radius", "windings")), **plane
+                ),
+            }[shape]()
+            position = tr.PathTrajectory(path, start, T)
+        if robot.spec.operational_space.type == "pose":
+            terms = robot.tick_terms(q0, np.zeros(robot.n), link_segments=False)
+            o = config.orientation
+            return tr.PoseTrajectory(position, tr.OrientationPath(terms.R, o.axis, o.amplitude, o.cycles))
+        rows = np.array(["xyz".index(a) for a in robot.spec.operational_space.axes])
+        return position if len(rows) == 3 else _AxesTrajectory(position, rows)
+    except (TrajectoryError, TypeError) as exc:
+        raise ScenarioError(f"trajectory ({shape}): {exc}") from None
+
+
+@dataclass
+class CableRobotDiagram:
+    """A built scenario: systems, simulator and the initial context to reset to.
+
+    Attributes:
+        scenario, robot (the controller's model), trajectory, q0 (model order).
+        diagram, plant, controller, source: the systems.
+        simulator: configured per ``scenario.simulation``.
+        loggers: per-tick ``VectorLogSink``s: ``reference``, ``state`` (plant, Drake order),
+            ``estimate`` (what the controller saw, model order), ``actuation``, ``diagnostics``.
+    """
+
+    scenario: Scenario
+    robot: CableRobot
+    trajectory: tr.Trajectory
+    q0: np.ndarray
+    diagram: object
+    plant: object
+    controller: ReactiveController
+    source: object
+    simulator: Simulator
+    loggers: dict
+    initial_context: object
+
+    @property
+    def period(self) -> float:
+        return self.controller.period
+
+    def reset(self, theta: np.ndarray | None = None) -> None:
+        """Restore the initial state (time 0, q0 at rest), set θ, clear the logs."""
+        context = self.simulator.get_mutable_context()
+        context.SetTimeStateAndParametersFrom(self.initial_context)
+        if theta is not None:
+            self.controller.set_theta(self.controller.GetMyMutableContextFromRoot(context), theta)
+        for logger in self.loggers.values():
+            logger.FindMutableLog(context).Clear()
+        self.simulator.Initialize()
+
+
+def _check_q0(scenario: Scenario, robot: CableRobot) -> np.ndarray:
+    if scenario.q_initial is None:
+        return robot.q_initial.copy()
+    q0 = np.asarray(scenario.q_initial, dtype=float)
+    if q0.shape != (robot.n,) or not np.all(np.isfinite(q0)):
+        raise ScenarioError(
+            f"{scenario.source or scenario.name}: q_initial: expected {robot.n} finite values for {robot.name}, got {scenario.q_initial}"
+        )
+    return q0
+
+
+def build_diagram(scenario: Scenario) -> CableRobotDiagram:
+    """Build the simulation diagram of ``scenario`` (see the module docstring)."""
+    if scenario.mode != "simulation":
+        raise ScenarioError(f"{scenario.name}: mode {scenario.mode!r} is not supported by build_diagram yet")
+    robot = load_robot(scenario.robot_path())
+    q0 = _check_q0(scenario, robot)
+    trajectory = make_trajectory(scenario.trajectory, robot, q0)
+    sim = scenario.simulation
+    builder = DiagramBuilder()
+    systems = add_cable_robot(builder, robot, time_step=sim.plant_time_step, force_mode=sim.force_mode)
+    plant = systems.plant
+    a0 = minimum_norm_actuation(robot, q0)
+    try:
+        controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0)
+    except ValueError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: controller: {exc}") from None
+    controller.set_name("controller")
+    # One tick at q0 before the run so that compiled kernels are loaded outside of the timings.
+    controller.law.step(q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n))
+    builder.AddSystem(controller)
+    source = builder.AddSystem(tr.TrajectorySource(trajectory))
+    source.set_name("reference")
+    # True-state feedback, mapped from Drake's coordinate order to the model's.
+    if robot.info.identity:
+        estimate_port = plant.get_state_output_port()
+    else:
+        n = robot.n
+        P = np.zeros((2 * n, 2 * n))
+        P[np.arange(n), robot.info.q_index] = 1.0
+        P[n + np.arange(n), n + robot.info.v_index] = 1.0
+        to_model = builder.AddSystem(MatrixGain(P))
+        to_model.set_name("state_to_model_order")
+        builder.Connect(plant.get_state_output_port(), to_model.get_input_port())
+        estimate_port = to_model.get_output_port()
+    builder.Connect(estimate_port, controller.GetInputPort("state_estimate"))
+    builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
+    builder.Connect(controller.GetOutputPort("actuation"), systems.actuation.GetInputPort("actuation"))
+    period = controller.period
+    loggers = {
+        "reference": LogVectorOutput(source.get_output_port(), builder, period),
+        "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
+        "estimate": LogVectorOutput(estimate_port, builder, period),
+        "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
+        "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
+    }
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    if sim.plant_time_step == 0.0:
+        ApplySimulatorConfig(
+            SimulatorConfig(
+                integration_scheme=sim.integration_scheme,
+                max_step_size=sim.max_step_size,
+                use_error_control=False,
+            ),
+            simulator,
+        )
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, robot.info.to_drake_q(q0))
+    plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+    initial = context.Clone()
+    built = CableRobotDiagram(
+        scenario, robot, trajectory, q0, diagram, plant, controller, source, simulator, loggers, initial
+    )
+    built.reset()
+    return built

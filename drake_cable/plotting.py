@@ -1,0 +1,116 @@
+"""PNG plots of a run (matplotlib, Agg backend, no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from drake_cable.control.reactive import DIAG
+from drake_cable.metrics import axis_names
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _failure_line(ax, summary):
+    if summary.get("failure_time") is not None:
+        ax.axvline(summary["failure_time"], color="r", ls=":", lw=1, label="failure")
+
+
+def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
+    """Write tracking.png, joints.png, actuation.png, manipulability.png and, when the
+    interference avoidance is on, interference.png. Returns the paths written."""
+    plt = _pyplot()
+    out = Path(out_dir)
+    tr = result.trace
+    t = tr["t"]
+    summary = result.summary
+    title = f"{summary.get('scenario', '')} ({robot.name})"
+    written = []
+
+    names = axis_names(robot)
+    r = robot.r
+    fig, axes = plt.subplots(r + 1, 1, figsize=(8, 1.6 * (r + 1)), sharex=True)
+    for i in range(r):
+        ax = axes[i]
+        ax.plot(t, tr["x_d"][:, i], "k--", lw=1, label="reference")
+        ax.plot(t, tr["x"][:, i], lw=1.2, label="actual")
+        ax.set_ylabel(names[i] if i < 3 or r != 6 else ["roll", "pitch", "yaw"][i - 3])
+        _failure_line(ax, summary)
+    axes[0].legend(loc="upper right", fontsize=8)
+    pos = tr["e"][:, :3] if r == 6 else tr["e"]
+    axes[-1].plot(t, np.linalg.norm(pos, axis=1) * 1e3, lw=1)
+    axes[-1].set_ylabel("‖e‖ [mm]")
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{title}: operational-space tracking")
+    written.append(_save(fig, out / "tracking.png", plt))
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for j in range(robot.n):
+        ax.plot(t, tr["q"][:, j], lw=1, label=f"q{j + 1}")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("q [rad or m]")
+    ax.legend(ncol=min(robot.n, 6), fontsize=7)
+    ax.set_title(f"{title}: joint motion")
+    _failure_line(ax, summary)
+    written.append(_save(fig, out / "joints.png", plt))
+
+    rows = 2 if robot.p else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), sharex=True, squeeze=False)
+    a_min, a_max = robot.actuation_bounds()
+    ax = axes[0, 0]
+    for i in range(robot.m):
+        ax.plot(t, tr["a"][:, i], lw=1, label=robot.cable_names[i])
+    for bound in (a_min[: robot.m].min(), a_max[: robot.m].max()):
+        if np.isfinite(bound):
+            ax.axhline(bound, color="gray", ls="--", lw=0.8)
+    ax.set_ylabel("tension f [N]")
+    ax.legend(ncol=min(robot.m, 8), fontsize=7)
+    ax.set_title(f"{title}: actuation")
+    if robot.p:
+        ax = axes[1, 0]
+        for k, j in enumerate(robot.actuated_coordinates):
+            ax.plot(t, tr["a"][:, robot.m + k], lw=1, label=robot.coordinate_names[j])
+        ax.set_ylabel("effort τ [N or N·m]")
+        ax.legend(ncol=4, fontsize=7)
+    axes[-1, 0].set_xlabel("t [s]")
+    written.append(_save(fig, out / "actuation.png", plt))
+
+    K = tr["diagnostics"][:, DIAG["manipulability"]]
+    if np.any(np.isfinite(K)):
+        fig, ax = plt.subplots(figsize=(8, 3))
+        ax.plot(t, K, lw=1.2)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("K(q)")
+        ax.set_title(f"{title}: unilateral dexterity")
+        _failure_line(ax, summary)
+        written.append(_save(fig, out / "manipulability.png", plt))
+
+    delta = tr["diagnostics"][:, DIAG["delta_min"]]
+    if scenario is not None and scenario.controller.interference.enabled and np.any(np.isfinite(delta)):
+        cfg = scenario.controller.interference
+        fig, ax = plt.subplots(figsize=(8, 3))
+        ax.plot(t, delta, lw=1.2, label="δ_min")
+        ax.axhline(cfg.buffer, color="gray", ls="--", lw=1, label=f"buffer {cfg.buffer:g} m")
+        ax.axhline(cfg.hard_limit, color="k", lw=1, label=f"hard limit {cfg.hard_limit:g} m")
+        ax.fill_between(t, cfg.hard_limit, cfg.buffer, color="r", alpha=0.08)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("δ_min [m]")
+        ax.legend(fontsize=8)
+        ax.set_title(f"{title}: closest cable-link distance")
+        written.append(_save(fig, out / "interference.png", plt))
+    return written
+
+
+def _save(fig, path: Path, plt) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,63 @@
+"""Rotation helpers shared by the model, the trajectories and the tracking law.
+
+Conventions: roll-pitch-yaw is R = Rz(yaw)·Ry(pitch)·Rx(roll) (Drake's ``RollPitchYaw`` and
+CASPR's ``pose_euler_xyz`` extraction); rotation vectors are in world axes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def rpy_to_rotation(rpy) -> np.ndarray:
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll), (3, 3), of rpy = (roll, pitch, yaw) [rad]."""
+    r, p, y = (float(a) for a in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def rotation_to_rpy(R: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) [rad] with R = Rz(yaw)·Ry(pitch)·Rx(roll), pitch ∈ [−π/2, π/2].
+
+    roll = atan2(R32, R33), pitch = atan2(−R31, √(R11² + R21²)), yaw = atan2(R21, R11); at the
+    gimbal lock (√(R11² + R21²) < 1e-6): yaw = 0 and roll = atan2(−R23, R22).
+    """
+    c = math.hypot(R[0, 0], R[1, 0])
+    pitch = math.atan2(-R[2, 0], c)
+    if c < 1e-6:
+        return np.array([math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0])
+    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
+
+
+def axis_angle_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues: rotation by ``angle`` [rad] about the unit vector ``axis``."""
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Rotation vector e (world axes, |e| ≤ π) with exp([e]×) R = R_d, i.e. log(R_d Rᵀ)^∨."""
+    E = R_d @ R.T
+    c = max(-1.0, min(1.0, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)))
+    vee = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    angle = math.acos(c)
+    if angle < 1e-7:
+        return vee
+    if angle < math.pi - 1e-6:
+        return vee * (angle / math.sin(angle))
+    # near π: the axis from the symmetric part E ≈ 2aaᵀ − I, its sign from vee
+    axis_sq = np.clip((np.diag(E) + 1.0) / 2.0, 0.0, None)
+    k = int(np.argmax(axis_sq))
+    axis = (E[:, k] + E[k, :]) / (4.0 * math.sqrt(axis_sq[k]))
+    axis /= np.linalg.norm(axis)
+    if axis @ vee < 0.0:
+        axis = -axis
+    return angle * axis

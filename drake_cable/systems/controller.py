@@ -1,0 +1,74 @@
+"""`ReactiveController`: the tri-space reactive controller as a Drake LeafSystem.
+
+A periodic discrete update at the control rate runs one :class:`~drake_cable.control.reactive.ReactiveLaw`
+tick and holds its actuation until the next tick (the output ports read discrete state, a
+zero-order hold by construction).
+
+Inputs:
+    ``state_estimate``: [q; q̇] (2n), model order.
+    ``reference``: [x_d; ẋ_d; ẍ_d] (3r), see :mod:`drake_cable.trajectories`.
+Outputs:
+    ``actuation``: a = [f; τ] (m+p), model order, held between ticks.
+    ``diagnostics``: the vector named by :data:`~drake_cable.control.reactive.DIAGNOSTICS`.
+Parameters (in the Context, so one diagram serves many runs):
+    θ = [d_1..d_n, ln α, ln β] (numeric parameter 0); β = 0 is θ[n+1] = −∞.
+
+When a tick fails (infeasible QP, solver failure, non-finite input) the previous actuation is
+held and the failure is reported in ``diagnostics`` (status ≠ 0); the controller never raises.
+The actuation before the first tick is ``initial_actuation`` (by default the minimum-norm static
+actuation at the model's q_initial, else the lower bounds).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_cable.control.reactive import DIAGNOSTICS, OK, ControllerSettings, ReactiveLaw
+
+
+class ReactiveController(LeafSystem):
+    """See the module docstring."""
+
+    def __init__(
+        self,
+        robot,
+        settings: ControllerSettings,
+        theta: np.ndarray,
+        initial_actuation: np.ndarray | None = None,
+    ):
+        super().__init__()
+        self.law = ReactiveLaw(robot, settings)
+        n, na = robot.n, robot.m + robot.p
+        theta = np.asarray(theta, dtype=float)
+        if theta.shape != (n + 2,):
+            raise ValueError(f"theta must have n + 2 = {n + 2} entries, got {theta.shape}")
+        if initial_actuation is None:
+            a_min, a_max = robot.actuation_bounds()
+            initial_actuation = np.clip(np.where(np.isfinite(a_min), a_min, 0.0), a_min, a_max)
+        self.period = self.law.period
+        self._n = n
+        self._state = self.DeclareVectorInputPort("state_estimate", 2 * n)
+        self._reference = self.DeclareVectorInputPort("reference", 3 * robot.r)
+        self._theta_index = self.DeclareNumericParameter(BasicVector(theta))
+        self._a = self.DeclareDiscreteState(np.asarray(initial_actuation, dtype=float))
+        self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
+        self.DeclareStateOutputPort("actuation", self._a)
+        self.DeclareStateOutputPort("diagnostics", self._diag)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+
+    def set_theta(self, context, theta: np.ndarray) -> None:
+        """Set θ in this system's context (use ``GetMyMutableContextFromRoot`` for a diagram)."""
+        context.get_mutable_numeric_parameter(self._theta_index).SetFromVector(np.asarray(theta, dtype=float))
+
+    def get_theta(self, context) -> np.ndarray:
+        return context.get_numeric_parameter(self._theta_index).CopyToVector()
+
+    def _update(self, context, discrete_state) -> None:
+        x = self._state.Eval(context)
+        n = self._n
+        theta = context.get_numeric_parameter(self._theta_index).get_value()
+        result = self.law.step(x[:n], x[n:], self._reference.Eval(context), theta)
+        if result.status == OK:
+            discrete_state.get_mutable_vector(self._a).SetFromVector(result.a)
+        discrete_state.get_mutable_vector(self._diag).SetFromVector(result.diagnostics)
