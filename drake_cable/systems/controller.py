@@ -39,7 +39,7 @@ class ReactiveController(LeafSystem):
     ):
         super().__init__()
         self.law = ReactiveLaw(robot, settings)
-        n, na = robot.n, robot.m + robot.p
+        n = robot.n
         theta = np.asarray(theta, dtype=float)
         if theta.shape != (n + 2,):
             raise ValueError(f"theta must have n + 2 = {n + 2} entries, got {theta.shape}")
