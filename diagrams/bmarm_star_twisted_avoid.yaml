@@ -13,7 +13,7 @@ controller:
   rate_hz: 100
   kp: [200]
   kd: [28]
-  manipulability: {enabled: true, k1: 1.0}
+  manipulability: {enabled: true, k1: 10.0}   # k1 = 10: K stays above row 2's, tracking unchanged
   joint_limits: {enabled: true, buffer: 0.1, lambda_w: 100.0, k1: 1.0, hard_limit: 0.0, hard_band: 0.02}
 theta:
   alpha: 1.0e-6

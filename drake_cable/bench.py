@@ -69,15 +69,59 @@ def bench_model(robots=ROBOTS, repeats: int = 2000) -> list[dict]:
     return rows
 
 
-def format_table(rows: list[dict], title: str) -> str:
-    """A plain-text table of ``(median, p99)`` µs pairs."""
+def format_table(rows: list[dict], title: str, unit: str = "µs") -> str:
+    """A plain-text (markdown) table; tuple cells are (median, p99) pairs."""
     keys = [k for k in rows[0] if k != "robot"]
-    header = ["robot"] + [f"{k} p50 / p99 [µs]" for k in keys]
+    header = ["robot"] + [f"{k} p50 / p99 [{unit}]" if isinstance(rows[0][k], tuple) else k for k in keys]
     lines = [title, " | ".join(header), " | ".join("---" for _ in header)]
     for r in rows:
         cells = [r["robot"]]
         for k in keys:
             v = r[k]
-            cells.append(f"{v[0]:.1f} / {v[1]:.1f}" if isinstance(v, tuple) else str(v))
+            cells.append(f"{v[0]:.3g} / {v[1]:.3g}" if isinstance(v, tuple) else str(v))
         lines.append(" | ".join(cells))
     return "\n".join(lines)
+
+
+#: Scenarios with every avoidance term of each robot on (Table III rows 3-5).
+CONTROLLER_SCENARIOS = {
+    "bmarm": "bmarm_star_twisted_avoid",
+    "spiderarm": "spiderarm_rose",
+    "fastkit_planar": "fastkit_helix",
+}
+
+
+def bench_controller(repeats: int = 1, duration: float | None = None) -> list[dict]:
+    """Per robot: controller tick time and QP solve time (p50 / p99 over all ticks of the
+    runs) and the real-time factor of a full run (best of ``repeats``), all avoidance terms on."""
+    from drake_cable.control.reactive import DIAG
+    from drake_cable.diagram import build_diagram
+    from drake_cable.runner import simulate
+    from drake_cable.scenario import load_scenario
+
+    rows = []
+    for robot, name in CONTROLLER_SCENARIOS.items():
+        scenario = load_scenario(name)
+        if duration is not None:
+            scenario.duration = duration
+        built = build_diagram(scenario)
+        ticks, solves, rtf, wall = [], [], [], []
+        for _ in range(repeats):
+            result = simulate(built)
+            d = result.trace["diagnostics"]
+            ticks.append(d[:, DIAG["tick_time"]])
+            solves.append(d[:, DIAG["solve_time"]])
+            rtf.append(result.summary["real_time_factor"])
+            wall.append(result.summary["wall_time_s"])
+        tick = np.concatenate(ticks)
+        solve = np.concatenate(solves)
+        rows.append(
+            {
+                "robot": robot,
+                "scenario": f"{name} ({scenario.run_duration():g} s, {scenario.controller.rate_hz:g} Hz)",
+                "tick_ms": (float(np.median(tick) * 1e3), float(np.percentile(tick, 99) * 1e3)),
+                "qp_solve_ms": (float(np.median(solve) * 1e3), float(np.percentile(solve, 99) * 1e3)),
+                "real_time_factor": f"{max(rtf):.1f}x (wall {min(wall):.2f} s)",
+            }
+        )
+    return rows

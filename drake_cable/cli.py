@@ -43,10 +43,61 @@ def _cmd_bench(args) -> int:
     from drake_cable import bench
 
     if args.what == "model":
-        rows = bench.bench_model(repeats=args.repeats)
-        print(bench.format_table(rows, f"model terms per control tick ({args.repeats} calls, random states)"))
+        repeats = args.repeats or 2000
+        rows = bench.bench_model(repeats=repeats)
+        print(bench.format_table(rows, f"model terms per control tick ({repeats} calls, random states)"))
+        return 0
+    if args.what == "controller":
+        repeats = args.repeats or 1
+        rows = bench.bench_controller(repeats=repeats, duration=args.duration)
+        print(
+            bench.format_table(
+                rows, f"reactive controller, all avoidance terms on ({repeats} run(s) each)", "ms"
+            )
+        )
         return 0
     raise DrakeCableError(f"unknown benchmark {args.what!r}")
+
+
+def _print_summary(summary: dict) -> None:
+    status = (
+        "success"
+        if summary["success"]
+        else f"FAILED at t = {summary['failure_time']:.3f} s: {summary['failure_reason']}"
+    )
+    print(f"{summary['scenario']} ({summary['robot']}): {status}")
+    if summary.get("rmse"):
+        rmse = ", ".join(f"{k} {v:.3g}" for k, v in summary["rmse"].items())
+        print(f"  RMSE: {rmse}")
+        print(f"  max tracking error: {summary['max_tracking_error']:.4g} m")
+        print(f"  mean cable force norm: {summary['mean_cable_force_norm']:.4g} N")
+        if summary.get("mean_direct_actuation_norm") is not None:
+            print(f"  mean direct actuation norm: {summary['mean_direct_actuation_norm']:.4g}")
+        t = summary["controller_time_ms"]
+        print(f"  controller tick: p50 {t['p50']:.3f} ms, p99 {t['p99']:.3f} ms, max {t['max']:.3f} ms")
+        if summary.get("min_manipulability") is not None:
+            print(f"  min K(q): {summary['min_manipulability']:.4g}")
+        if summary.get("min_cable_link_distance") is not None:
+            print(f"  min cable-link distance: {summary['min_cable_link_distance']:.4g} m")
+    print(f"  wall time {summary['wall_time_s']:.2f} s ({summary['real_time_factor']:.1f}x real time)")
+
+
+def _cmd_run(args) -> int:
+    from pathlib import Path
+
+    from drake_cable.runner import run_scenario
+    from drake_cable.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise DrakeCableError(f"--duration must be positive, got {args.duration}")
+        scenario.duration = args.duration
+    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    result = run_scenario(scenario, out_dir=out, progress=not args.no_progress and sys.stderr.isatty())
+    _print_summary(result.summary)
+    print(f"  outputs: {out}/ (summary.json, trace.npz, *.png)")
+    return 0 if result.success else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -58,9 +109,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--q", type=float, nargs="+", help="joint positions (model order); default q_initial")
     p.set_defaults(func=_cmd_describe)
 
+    p = sub.add_parser("run", help="simulate a scenario headless and write summary, trace and plots")
+    p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
+    p.add_argument("--out", help="output directory (default runs/<scenario name>)")
+    p.add_argument("--duration", type=float, help="override the run duration [s]")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run)
+
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model"])
-    p.add_argument("--repeats", type=int, default=2000)
+    p.add_argument("what", choices=["model", "controller"])
+    p.add_argument("--repeats", type=int, help="calls (model, default 2000) or runs (controller, default 1)")
+    p.add_argument("--duration", type=float, help="controller: shorten the runs [s]")
     p.set_defaults(func=_cmd_bench)
     return parser
 

@@ -53,10 +53,12 @@ def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
         return vee
     if angle < math.pi - 1e-6:
         return vee * (angle / math.sin(angle))
-    # near π: the axis from the symmetric part E ≈ 2aaᵀ − I, its sign from vee
-    axis_sq = np.clip((np.diag(E) + 1.0) / 2.0, 0.0, None)
-    k = int(np.argmax(axis_sq))
-    axis = (E[:, k] + E[k, :]) / (4.0 * math.sqrt(axis_sq[k]))
+    # near π: the axis from the symmetric part S = cos θ I + (1 − cos θ) a aᵀ, its sign from vee
+    S = 0.5 * (E + E.T)
+    k = int(np.argmax(np.diag(S)))
+    ak = math.sqrt(max((S[k, k] - c) / (1.0 - c), 0.0))
+    axis = S[k] / ((1.0 - c) * ak)
+    axis[k] = ak
     axis /= np.linalg.norm(axis)
     if axis @ vee < 0.0:
         axis = -axis

@@ -1,0 +1,164 @@
+"""Avoidance functions: values at the paper robots' start poses, gradients against central
+differences, the segment distance and the combination."""
+
+import numpy as np
+import pytest
+
+from drake_cable.control.avoidance import AvoidanceResult, combine, sigmoid_weight
+from drake_cable.control.interference import InterferenceAvoidance, InterferenceSettings
+from drake_cable.control.joint_limits import JointLimitAvoidance, JointLimitSettings
+from drake_cable.control.manipulability import ManipulabilityAvoidance, ManipulabilitySettings
+from drake_cable.control.segments import segment_distance, segment_distances
+
+UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
+
+
+def brute_force_distance(P0, P1, Q0, Q1, samples=801):
+    s = np.linspace(0, 1, samples)
+    A = P0 + s[:, None] * (P1 - P0)
+    B = Q0 + s[:, None] * (Q1 - Q0)
+    return np.min(np.linalg.norm(A[:, None] - B[None], axis=2))
+
+
+def test_segment_distance_against_brute_force():
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        P0, P1, Q0, Q1 = rng.uniform(-1, 1, (4, 3))
+        if rng.random() < 0.2:
+            Q1 = Q0.copy()  # a point
+        if rng.random() < 0.1:
+            Q1 = Q0 + (P1 - P0) * 0.5  # parallel
+        d, s, t = segment_distance(P0, P1, Q0, Q1)
+        assert 0 <= s <= 1 and 0 <= t <= 1
+        np.testing.assert_allclose(np.linalg.norm(P0 + s * (P1 - P0) - Q0 - t * (Q1 - Q0)), d, atol=1e-12)
+        assert d <= brute_force_distance(P0, P1, Q0, Q1) + 1e-12
+        assert d >= brute_force_distance(P0, P1, Q0, Q1) - 5e-3
+
+
+def test_segment_distances_vectorised_equals_single():
+    rng = np.random.default_rng(1)
+    P0, P1, Q0, Q1 = rng.uniform(-1, 1, (4, 10, 3))
+    d, _, _ = segment_distances(P0, P1, Q0, Q1)
+    for i in range(10):
+        assert d[i] == pytest.approx(segment_distance(P0[i], P1[i], Q0[i], Q1[i])[0])
+
+
+def terms_at(robot, q, v=None):
+    return robot.tick_terms(q, np.zeros(robot.n) if v is None else v)
+
+
+@pytest.mark.parametrize(
+    "name, q, expected",
+    [
+        ("bmarm", [0.18, 0, 0, -0.45], 0.026),
+        ("bmarm", [0.18, 0.2, 0, -0.45], 0.024),
+        ("bmarm", [0.08, 0, 0, -0.2], 0.044),
+        ("spiderarm", None, 0.026),
+        ("fastkit_planar", None, 0.004),
+    ],
+)
+def test_unilateral_dexterity_at_reference_poses(robots, name, q, expected):
+    robot = robots[name]
+    q = robot.q_initial if q is None else np.array(q)
+    f = ManipulabilityAvoidance(robot, ManipulabilitySettings(), 0.01)
+    assert f.value(robot.cable_jacobian(q)) == pytest.approx(expected, abs=6e-4)
+
+
+def central_gradient(h_of_q, q, step=1e-6):
+    return np.array([(h_of_q(q + step * e) - h_of_q(q - step * e)) / (2 * step) for e in np.eye(len(q))])
+
+
+@pytest.mark.parametrize("name", ["bmarm", "spiderarm", "fastkit_planar"])
+def test_manipulability_gradient_matches_central_differences(robots, name):
+    robot = robots[name]
+    f = ManipulabilityAvoidance(robot, ManipulabilitySettings(step=1e-7), 0.01)
+    rng = np.random.default_rng(2)
+    q = robot.q_initial + 0.03 * rng.uniform(-1, 1, robot.n)
+    result = f.evaluate(terms_at(robot, q))
+    fd = central_gradient(lambda qq: f.value(robot.cable_jacobian(qq)), q)
+    np.testing.assert_allclose(result.gradient, fd, atol=2e-5 * max(1.0, np.abs(fd).max()))
+    assert np.abs(fd).max() > 1e-4
+    # the private context is left at q
+    np.testing.assert_allclose(robot.cable_lengths(q), terms_at(robot, q).lengths)
+
+
+def interference_for(robot, name):
+    if name == "spiderarm":
+        return InterferenceAvoidance(robot, InterferenceSettings(enabled=True, cable_bodies=UR3_LINKS), 0.01)
+    return InterferenceAvoidance(
+        robot,
+        InterferenceSettings(enabled=True, body_pairs=[["platform", "base_1"], ["platform", "base_2"]]),
+        0.005,
+    )
+
+
+@pytest.mark.parametrize("name", ["spiderarm", "fastkit_planar"])
+def test_interference_gradient_matches_central_differences(robots, name):
+    robot = robots[name]
+    f = interference_for(robot, name)
+    rng = np.random.default_rng(3)
+    q = robot.q_initial + 0.05 * rng.uniform(-1, 1, robot.n)
+    result = f.evaluate(terms_at(robot, q))
+
+    def delta(qq):
+        t = terms_at(robot, qq)
+        return f.distances(t.cable_segments, t.link_segments)[0][result.detail["pair"]]
+
+    fd = central_gradient(delta, q)
+    np.testing.assert_allclose(result.gradient, fd, atol=1e-6)
+    assert np.abs(fd).max() > 1e-2
+
+
+def test_interference_pairs_and_start_distance(robots):
+    robot = robots["spiderarm"]
+    f = interference_for(robot, "spiderarm")
+    assert f.n_pairs == 48
+    result = f.evaluate(terms_at(robot, robot.q_initial))
+    assert result.h == pytest.approx(0.258, abs=1e-3)
+    assert f.pair_label(result.detail["pair"]).startswith("cable ")
+    fastkit = interference_for(robots["fastkit_planar"], "fastkit_planar")
+    assert fastkit.evaluate(
+        terms_at(robots["fastkit_planar"], robots["fastkit_planar"].q_initial)
+    ).h == pytest.approx(1.5)
+
+
+def test_interference_gradient_through_a_pulley_leaving_point(branching):
+    """The branching test robot's 'pulley' cable starts at a moving leaving point A(q)."""
+    f = InterferenceAvoidance(branching, InterferenceSettings(enabled=True, cable_bodies=["hub"]), 0.01)
+    q = branching.q_initial
+    t = terms_at(branching, q)
+    pulley_segment = int(np.flatnonzero(branching.cables.segment_cable == 2)[0])
+    pair = int(np.flatnonzero(f._cable_seg == pulley_segment)[0])
+    d, s, tt = f.distances(t.cable_segments, t.link_segments)
+    grad = f._gradient(t, pair, float(s[pair]), float(tt[pair]))
+
+    def delta(qq):
+        tq = terms_at(branching, qq)
+        return f.distances(tq.cable_segments, tq.link_segments)[0][pair]
+
+    np.testing.assert_allclose(grad, central_gradient(delta, q), atol=1e-6)
+
+
+def test_joint_limit_margin_and_gradient(robots):
+    robot = robots["bmarm"]
+    f = JointLimitAvoidance(robot, JointLimitSettings(enabled=True, buffer=0.1), 0.01)
+    q = np.array([0.18, 0.2, 0.0, -0.95])
+    result = f.evaluate(terms_at(robot, q))
+    assert result.h == pytest.approx(0.05)
+    fd = central_gradient(lambda qq: f.margin(qq)[0], q)
+    np.testing.assert_allclose(result.gradient, fd, atol=1e-9)
+    assert result.weight > 0.9  # inside the buffer
+    assert not result.hard_active  # 0.05 > hard_limit + hard_band = 0.02
+    near = f.evaluate(terms_at(robot, np.array([0.18, 0.2, 0.0, -0.99])))
+    assert near.hard_active and near.h == pytest.approx(0.01)
+    far = f.evaluate(terms_at(robot, robot.q_initial))
+    assert far.weight < 1e-10
+
+
+def test_sigmoid_weight_and_combination():
+    assert sigmoid_weight(0.2, 0.2, 200.0) == pytest.approx(0.5)
+    assert sigmoid_weight(0.18, 0.2, 200.0) == pytest.approx(1 / (1 + np.exp(-4)))
+    assert sigmoid_weight(10.0, 0.2, 200.0) == 0.0
+    a = AvoidanceResult("a", 0.0, np.zeros(2), 1.0, np.array([1.0, 2.0]), False, 0.0, {})
+    b = AvoidanceResult("b", 0.0, np.zeros(2), 0.5, np.array([2.0, -2.0]), False, 0.0, {})
+    np.testing.assert_allclose(combine([a, b], 2), [2.0, 1.0])

@@ -1,0 +1,154 @@
+"""One reactive tick: EoM and bounds hold, the QP backends agree, failures are statuses."""
+
+import numpy as np
+import pytest
+
+from drake_cable.control.interference import InterferenceSettings
+from drake_cable.control.joint_limits import JointLimitSettings
+from drake_cable.control.reactive import DIAG, NONFINITE, ControllerSettings, ReactiveLaw, theta_vector
+from drake_cable.control.solvers import INFEASIBLE, OK
+
+UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
+
+
+def settings_for(name, solver="daqp"):
+    if name == "bmarm":
+        return ControllerSettings(
+            kp=[200], kd=[28], solver=solver, joint_limits=JointLimitSettings(enabled=True)
+        )
+    if name == "spiderarm":
+        return ControllerSettings(
+            kp=[40, 40, 40, 5, 5, 5],
+            kd=[12.6, 12.6, 12.6, 4.5, 4.5, 4.5],
+            solver=solver,
+            interference=InterferenceSettings(
+                enabled=True, cable_bodies=UR3_LINKS, hard_limit=0.1, hard_band=0.5
+            ),
+        )
+    return ControllerSettings(
+        rate_hz=200,
+        kp=[200],
+        kd=[20],
+        solver=solver,
+        interference=InterferenceSettings(
+            enabled=True, body_pairs=[["platform", "base_1"], ["platform", "base_2"]]
+        ),
+    )
+
+
+def random_tick(robot, rng):
+    q = robot.q_initial + 0.03 * rng.uniform(-1, 1, robot.n)
+    v = 0.05 * rng.uniform(-1, 1, robot.n)
+    x0 = robot.operational_coordinates(q)
+    offset = np.zeros(robot.r)
+    offset[:3] = 0.01 * rng.uniform(-1, 1, 3)
+    ref = np.concatenate([x0 + offset, 0.05 * rng.uniform(-1, 1, robot.r), 0.1 * rng.uniform(-1, 1, robot.r)])
+    return q, v, ref
+
+
+@pytest.mark.parametrize("name", ["bmarm", "spiderarm", "fastkit_planar"])
+def test_solution_satisfies_eom_and_bounds(robots, name):
+    robot = robots[name]
+    law = ReactiveLaw(robot, settings_for(name))
+    rng = np.random.default_rng(10)
+    a_min, a_max = robot.actuation_bounds()
+    hard_ticks = 0
+    for _ in range(10):
+        q, v, ref = random_tick(robot, rng)
+        res = law.step(q, v, ref, theta_vector(rng.uniform(-1, 1, robot.n), 1e-6, 0.1))
+        assert res.status == OK, res.reason
+        t = robot.tick_terms(q, v)
+        residual = t.M @ res.qdd + t.C + t.G - t.B @ res.a
+        assert np.abs(residual).max() < 1e-6
+        assert np.all(res.a >= a_min - 1e-9) and np.all(res.a <= a_max + 1e-9)
+        assert res.diagnostics[DIAG["eom_residual"]] < 1e-6
+        for r in res.avoidance:
+            if r.hard_active and np.any(r.gradient):
+                hard_ticks += 1
+                # ∇h (q̇ + T_s q̈) ≥ ε
+                assert r.gradient @ (v + law.period * res.qdd) >= r.epsilon - 1e-9
+    if name == "spiderarm":
+        assert hard_ticks > 0  # the wide hard band makes the hard row active: it was checked
+
+
+@pytest.mark.parametrize("name", ["bmarm", "spiderarm", "fastkit_planar"])
+def test_backends_agree(robots, name):
+    robot = robots[name]
+    laws = {s: ReactiveLaw(robot, settings_for(name, s)) for s in ("daqp", "clarabel", "osqp")}
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, v, ref = random_tick(robot, rng)
+        theta = theta_vector(np.zeros(robot.n), 1e-4, 0.05)
+        z = {
+            s: np.concatenate([law.step(q, v, ref, theta).qdd, law.step(q, v, ref, theta).a])
+            for s, law in laws.items()
+        }
+        scale = max(1.0, np.abs(z["clarabel"]).max())
+        np.testing.assert_allclose(z["daqp"], z["clarabel"], atol=1e-5 * scale)
+        np.testing.assert_allclose(z["osqp"], z["clarabel"], atol=1e-3 * scale)
+
+
+def test_beta_zero_is_expressible(robots):
+    robot = robots["bmarm"]
+    law = ReactiveLaw(robot, settings_for("bmarm"))
+    theta = theta_vector(np.zeros(4), 1e-6, 0.0)
+    assert theta[-1] == -np.inf
+    q, v, ref = random_tick(robot, np.random.default_rng(12))
+    assert law.step(q, v, ref, theta).status == OK
+
+
+def test_infeasible_qp_is_a_status_not_an_exception(robots):
+    robot = robots["bmarm"]
+    law = ReactiveLaw(robot, settings_for("bmarm"))
+    # q̈ is free, so only contradictory constraints make the QP infeasible: here bounds.
+    law.a_max = np.full(robot.m, 9.0)  # below a_min = 10 N
+    q, v, ref = random_tick(robot, np.random.default_rng(13))
+    res = law.step(q, v, ref, theta_vector(np.zeros(4), 1e-6, 0.0))
+    assert res.status == INFEASIBLE
+    assert "infeasible" in res.reason
+    assert np.all(np.isnan(res.a))
+
+
+@pytest.mark.parametrize("solver", ["daqp", "clarabel", "osqp"])
+def test_contradictory_hard_rows_are_infeasible_for_every_backend(solver):
+    from drake_cable.control.qp import ReactiveQP
+    from drake_cable.control.solvers import make_backend
+
+    qp = ReactiveQP(2, 2, 2)
+    qp.update(
+        M=np.eye(2),
+        B=np.eye(2),
+        C=np.zeros(2),
+        G=np.zeros(2),
+        a_min=np.zeros(2),
+        a_max=np.ones(2),
+        qdd_T=np.zeros(2),
+        qdd_A=np.zeros(2),
+        alpha=1e-3,
+        beta=0.0,
+        W_a=np.ones(2),
+        hard_rows=[(np.array([1.0, 0.0]), 1.0), (np.array([-1.0, 0.0]), 1.0)],  # q̈₁ ≥ 1 and q̈₁ ≤ −1
+    )
+    sol = make_backend(solver).solve(qp)
+    assert sol.status != OK and sol.reason
+
+
+def test_non_finite_input_is_a_status(robots):
+    robot = robots["bmarm"]
+    law = ReactiveLaw(robot, settings_for("bmarm"))
+    q, v, ref = random_tick(robot, np.random.default_rng(14))
+    q[1] = np.nan
+    res = law.step(q, v, ref, theta_vector(np.zeros(4), 1e-6, 0.0))
+    assert res.status == NONFINITE and res.diagnostics[DIAG["status"]] == NONFINITE
+
+
+def test_bad_settings_raise_value_errors(robots):
+    with pytest.raises(ValueError, match="kp"):
+        ReactiveLaw(robots["bmarm"], ControllerSettings(kp=[1, 2]))
+    with pytest.raises(ValueError, match="unknown QP solver"):
+        ReactiveLaw(robots["bmarm"], ControllerSettings(solver="gurobi"))
+    with pytest.raises(ValueError, match="has no segment"):
+        ReactiveLaw(
+            robots["bmarm"],
+            ControllerSettings(interference=InterferenceSettings(enabled=True, cable_bodies=["hand"])),
+        )

@@ -1,0 +1,54 @@
+"""Tracking law: rotation error, weighted pseudo-inverse and the null-space term."""
+
+import numpy as np
+import pytest
+
+from drake_cable.control.tracking import tracking_target, weighted_pseudoinverse
+from drake_cable.rotations import axis_angle_rotation, rotation_error, rotation_to_rpy, rpy_to_rotation
+
+
+@pytest.mark.parametrize("angle", [1e-9, 1e-3, 0.5, 2.0, np.pi - 1e-4, np.pi - 1e-8])
+def test_rotation_error_recovers_the_rotation_vector(angle):
+    rng = np.random.default_rng(0)
+    axis = rng.standard_normal(3)
+    axis /= np.linalg.norm(axis)
+    R = rpy_to_rotation(rng.uniform(-1, 1, 3))
+    R_d = axis_angle_rotation(axis, angle) @ R
+    e = rotation_error(R_d, R)
+    np.testing.assert_allclose(e, angle * axis, atol=1e-6 * max(1.0, angle))
+    np.testing.assert_allclose(
+        axis_angle_rotation(e / np.linalg.norm(e), np.linalg.norm(e)) @ R, R_d, atol=1e-6
+    )
+
+
+def test_rpy_round_trip_matches_drake():
+    from pydrake.math import RollPitchYaw
+
+    rpy = np.array([0.3, -0.4, 2.0])
+    R = rpy_to_rotation(rpy)
+    np.testing.assert_allclose(R, RollPitchYaw(rpy).ToRotationMatrix().matrix(), atol=1e-14)
+    np.testing.assert_allclose(rotation_to_rpy(R), rpy, atol=1e-12)
+
+
+def test_weighted_pseudoinverse_and_null_space_term():
+    rng = np.random.default_rng(1)
+    J = rng.standard_normal((3, 6))
+    w_inv = rng.uniform(0.5, 2.0, 6)
+    Jp = weighted_pseudoinverse(J, w_inv)
+    np.testing.assert_allclose(J @ Jp, np.eye(3), atol=1e-12)
+    # J_W⁺ minimises ‖q̈‖_W: it equals W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹
+    np.testing.assert_allclose(Jp, np.diag(w_inv) @ J.T @ np.linalg.inv(J @ np.diag(w_inv) @ J.T), atol=1e-12)
+    b = rng.standard_normal(3)
+    d = rng.standard_normal(6)
+    qdd = tracking_target(J, b, w_inv, d)
+    # the D term lives in the null space: J q̈_T = b whatever D
+    np.testing.assert_allclose(J @ qdd, b, atol=1e-12)
+    np.testing.assert_allclose(tracking_target(J, b, w_inv, np.zeros(6)), Jp @ b, atol=1e-12)
+    assert np.linalg.norm(qdd - Jp @ b) > 1e-3  # and it does change the solution
+
+
+def test_pseudoinverse_of_a_rank_deficient_jacobian_is_finite():
+    J = np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    Jp = weighted_pseudoinverse(J, np.ones(3))
+    assert np.all(np.isfinite(Jp))
+    np.testing.assert_allclose(J @ Jp @ J, J, atol=1e-9)

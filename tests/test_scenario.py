@@ -1,0 +1,81 @@
+"""Scenario files: every shipped one loads; bad ones give one clear ScenarioError."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drake_cable as dc
+from drake_cable.scenario import load_scenario, parse_scenario, scenario_directory
+
+SHIPPED = sorted(p.stem for p in scenario_directory().glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_scenarios_load_and_build(name):
+    from drake_cable.diagram import build_diagram
+
+    s = load_scenario(name)
+    assert s.name == name
+    built = build_diagram(s)
+    assert built.trajectory.duration > 0
+    np.testing.assert_allclose(
+        built.trajectory.evaluate(0.0)[0][:3], built.robot.operational_point(built.q0), atol=1e-12
+    )
+
+
+def test_table_iii_scenarios_are_shipped():
+    for name in (
+        "bmarm_star",
+        "bmarm_star_twisted",
+        "bmarm_star_twisted_avoid",
+        "spiderarm_rose",
+        "fastkit_helix",
+    ):
+        assert name in SHIPPED
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("robot: bmarm\ncontroler: {}\n", "controler"),
+        ("robot: bmarm\nmode: flying\n", "mode: unknown mode 'flying'"),
+        ("robot: bmarm\ntrajectory: {shape: spiral}\n", "trajectory.shape: unknown shape 'spiral'"),
+        ("robot: bmarm\ntrajectory: {duration: -1}\n", "trajectory.duration: must be positive"),
+        ("robot: bmarm\ncontroller: {rate_hz: 0}\n", "controller.rate_hz"),
+        ("robot: bmarm\ntheta: {alpha: 0}\n", "theta.alpha"),
+        ("robot: bmarm\nsimulation: {max_step_size: 0.005}\n", "5 ms steps diverge"),
+        ("robot: bmarm\ncontroller: {solver: cplex}\n", "controller.solver: unknown solver"),
+        ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "could not convert"),
+    ],
+)
+def test_bad_scenarios(text, message):
+    with pytest.raises(dc.ScenarioError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        parse_scenario(text, "bad.yaml")
+
+
+def test_errors_found_at_build_time_name_the_field():
+    from drake_cable.diagram import build_diagram
+
+    with pytest.raises(dc.ScenarioError, match="q_initial: expected 4 finite values"):
+        build_diagram(parse_scenario("robot: bmarm\nq_initial: [0, 0]\n", "bad.yaml"))
+    with pytest.raises(dc.ScenarioError, match="controller: kp"):
+        build_diagram(parse_scenario("robot: bmarm\ncontroller: {kp: [1, 2]}\n", "bad.yaml"))
+    with pytest.raises(dc.ModelError, match="no bundled robot"):
+        build_diagram(parse_scenario("robot: bmarmm\n", "bad.yaml"))
+    with pytest.raises(dc.ScenarioError, match="trajectory"):
+        build_diagram(parse_scenario("robot: bmarm\ntrajectory: {shape: rectangular}\n", "bad.yaml"))
+
+
+def test_missing_scenario_file_lists_the_shipped_ones():
+    with pytest.raises(dc.ScenarioError, match="shipped scenarios: .*bmarm_star"):
+        load_scenario("no_such_scenario")
+
+
+def test_robot_paths_are_relative_to_the_scenario(tmp_path):
+    model = Path(__file__).parent / "models" / "branching.yaml"
+    (tmp_path / "robot.yaml").write_text(model.read_text())
+    path = tmp_path / "s.yaml"
+    path.write_text("robot: robot.yaml\ntrajectory: {shape: hold, duration: 0.5}\n")
+    s = load_scenario(path)
+    assert Path(s.robot_path()) == tmp_path / "robot.yaml"
