@@ -54,7 +54,11 @@ def make_trajectory(config: TrajectoryConfig, robot: CableRobot, q0: np.ndarray)
     try:
         if shape == "star":
             position = tr.star_trajectory(
-                start, vertices=config.vertices, segment_durations=config.segment_durations, scale=config.scale, **plane
+                start,
+                vertices=config.vertices,
+                segment_durations=config.segment_durations,
+                scale=config.scale,
+                **plane,
             )
         elif shape == "rectangular":
             position = tr.rectangular_trajectory(start, config.width, config.height, T, **plane)
@@ -68,8 +72,12 @@ def make_trajectory(config: TrajectoryConfig, robot: CableRobot, q0: np.ndarray)
         else:
             path = {
                 "rose": lambda: tr.Rose(**_kwargs(config, ("amplitude", "petals")), **plane),
-                "cylinder_sine": lambda: tr.CylinderSineWave(**_kwargs(config, ("radius", "height", "waves")), **plane),
-                "spherical_helix": lambda: tr.SphericalHelix(**_kwargs(config, ("radius", "height", "turns")), **plane),
+                "cylinder_sine": lambda: tr.CylinderSineWave(
+                    **_kwargs(config, ("radius", "height", "waves")), **plane
+                ),
+                "spherical_helix": lambda: tr.SphericalHelix(
+                    **_kwargs(config, ("radius", "height", "turns")), **plane
+                ),
                 "toroidal": lambda: tr.Toroidal(
                     **_kwargs(config, ("major_radius", "minor_radius", "windings")), **plane
                 ),
@@ -153,7 +161,9 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
         raise ScenarioError(f"{scenario.source or scenario.name}: controller: {exc}") from None
     controller.set_name("controller")
     # One tick at q0 before the run so that compiled kernels are loaded outside of the timings.
-    controller.law.step(q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n))
+    controller.law.step(
+        q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n)
+    )
     builder.AddSystem(controller)
     source = builder.AddSystem(tr.TrajectorySource(trajectory))
     source.set_name("reference")

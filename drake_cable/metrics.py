@@ -77,7 +77,10 @@ def summarize(robot, trace: dict) -> dict:
         "p99": float(np.percentile(tick_ms, 99)),
         "max": float(np.max(tick_ms)),
     }
-    summary["qp_solve_time_ms"] = {"p50": float(np.median(solve_ms)), "p99": float(np.percentile(solve_ms, 99))}
+    summary["qp_solve_time_ms"] = {
+        "p50": float(np.median(solve_ms)),
+        "p99": float(np.percentile(solve_ms, 99)),
+    }
     summary["min_manipulability"] = _stat(diag[:, DIAG["manipulability"]])
     summary["min_cable_link_distance"] = _stat(diag[:, DIAG["delta_min"]])
     summary["min_joint_limit_margin"] = _stat(diag[:, DIAG["joint_limit_margin"]])

@@ -64,7 +64,9 @@ def _check_tick(built: CableRobotDiagram, diag: np.ndarray, q: np.ndarray) -> st
     return None
 
 
-def simulate(built: CableRobotDiagram, theta: np.ndarray | None = None, *, progress: bool = False) -> RunResult:
+def simulate(
+    built: CableRobotDiagram, theta: np.ndarray | None = None, *, progress: bool = False
+) -> RunResult:
     """Run ``built``'s scenario once from its initial state (θ from the scenario unless given)."""
     scenario = built.scenario
     robot = built.robot

@@ -8,7 +8,6 @@ errors (a typo never passes silently).
 Shipped scenarios live in ``diagrams/``; ``load_scenario("bmarm_star")`` finds them by name.
 """
 
-
 import copy
 import dataclasses
 import math
@@ -240,7 +239,10 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
     if sim.integration_scheme not in INTEGRATION_SCHEMES:
         fail("simulation.integration_scheme", f"unknown scheme {sim.integration_scheme!r}")
     if not 0 < sim.max_step_size <= 1e-3:
-        fail("simulation.max_step_size", f"must be in (0, 1e-3] s (5 ms steps diverge), got {sim.max_step_size}")
+        fail(
+            "simulation.max_step_size",
+            f"must be in (0, 1e-3] s (5 ms steps diverge), got {sim.max_step_size}",
+        )
     if not 0 <= sim.plant_time_step <= 1e-3:
         fail("simulation.plant_time_step", f"must be 0 (continuous) or <= 1e-3 s, got {sim.plant_time_step}")
     if sim.force_mode not in ("spatial", "generalized"):

@@ -71,12 +71,12 @@ def central_gradient(h_of_q, q, step=1e-6):
 @pytest.mark.parametrize("name", ["bmarm", "spiderarm", "fastkit_planar"])
 def test_manipulability_gradient_matches_central_differences(robots, name):
     robot = robots[name]
-    f = ManipulabilityAvoidance(robot, ManipulabilitySettings(step=1e-7), 0.01)
+    f = ManipulabilityAvoidance(robot, ManipulabilitySettings(), 0.01)
     rng = np.random.default_rng(2)
     q = robot.q_initial + 0.03 * rng.uniform(-1, 1, robot.n)
     result = f.evaluate(terms_at(robot, q))
     fd = central_gradient(lambda qq: f.value(robot.cable_jacobian(qq)), q)
-    np.testing.assert_allclose(result.gradient, fd, atol=2e-5 * max(1.0, np.abs(fd).max()))
+    np.testing.assert_allclose(result.gradient, fd, atol=1e-8 * max(1.0, np.abs(fd).max()))
     assert np.abs(fd).max() > 1e-4
     # the private context is left at q
     np.testing.assert_allclose(robot.cable_lengths(q), terms_at(robot, q).lengths)

@@ -195,3 +195,18 @@ def test_bad_state_shapes_raise(robots):
         robot.cable_lengths(np.zeros(3))
     with pytest.raises(ValueError, match="v must have shape"):
         robot.bias(np.zeros(4), np.zeros(5))
+
+
+def test_cable_jacobian_derivative_matches_central_differences(robots, branching):
+    rng = np.random.default_rng(9)
+    h = 1e-6
+    for robot in all_robots(robots, branching):
+        q = random_q(robot, rng, 0.1)
+        D = robot.cable_jacobian_derivative(robot.tick_terms(q, np.zeros(robot.n)))
+        fd = np.array(
+            [
+                (robot.cable_jacobian(q + h * e) - robot.cable_jacobian(q - h * e)) / (2 * h)
+                for e in np.eye(robot.n)
+            ]
+        )
+        assert np.abs(D - fd).max() < 1e-8 * max(1.0, np.abs(fd).max()), robot.name

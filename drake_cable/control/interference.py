@@ -17,7 +17,6 @@ and q (second segment, at t) and n̂ = (p − q)/δ, ∇δ = n̂ᵀ(J_p − J_q)
 The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 """
 
-
 from dataclasses import dataclass, field
 
 import numpy as np

@@ -10,7 +10,6 @@ limit) for the worst coordinate j. Its weight is the sigmoid w = 1/(1 + exp(λ (
 so the term fades in as a joint comes within ``buffer`` of a limit.
 """
 
-
 from dataclasses import dataclass
 
 import numpy as np

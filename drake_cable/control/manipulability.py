@@ -12,10 +12,10 @@ undefined (FASTKIT), because directly actuated columns of L are zero or square i
 projection vanishes (no cable redundancy) K = 0. When dim null(L_cᵀ) > 1 (BMArm: 2) this single
 projected vector is used, as in the paper and CASPR.
 
-∇K is a forward finite difference (step ``step``) over the coordinates the cable lengths depend
-on (``CableRobot.cable_affected_coordinates``); other coordinates cannot change K.
+∇K is analytic: ∂L/∂q from :mod:`drake_cable.model.cable_derivatives`, then the perturbation of
+the singular values, of the range projector and of η (``_dexterity_and_gradient``); a test checks
+it against central differences of K.
 """
-
 
 import math
 from dataclasses import dataclass
@@ -36,7 +36,6 @@ class ManipulabilitySettings:
         hard_limit: K_min of the hard row, or None for no hard row (CASPR: none).
         hard_band: Δh: the row is imposed while K ≤ K_min + Δh.
         epsilon: ε, the minimum rate of increase of K imposed by the hard row [1/s].
-        step: finite-difference step of ∇K [rad or m].
     """
 
     enabled: bool = True
@@ -44,7 +43,6 @@ class ManipulabilitySettings:
     hard_limit: float | None = None
     hard_band: float = 0.0
     epsilon: float = 0.0
-    step: float = 1e-6
 
 
 @njit(cache=True)
@@ -71,6 +69,48 @@ def _unilateral_dexterity(L_c):
     return sv[-1] / sv[0] * math.sqrt(m + 1) * eta / math.sqrt(eta * eta + 1.0)
 
 
+@njit(cache=True)
+def _dexterity_and_gradient(L_c, dL_c):
+    """K(L_c) and ∇K from dL_c[j] = ∂L_c/∂q_j (analytic: perturbation of the singular values,
+    of the projector P = UUᵀ onto range(L_c), dP = (I − P) dL L⁺ + L⁺ᵀ dLᵀ (I − P), and of
+    η = n̂_i* at the minimising entry i*)."""
+    m, c = L_c.shape
+    nq = dL_c.shape[0]
+    grad = np.zeros(nq)
+    U, sv, Vt = np.linalg.svd(L_c, full_matrices=False)
+    if not sv[0] > 0.0 or sv[-1] <= 1e-12 * sv[0]:
+        return 0.0, grad
+    ones = np.ones(m)
+    n = ones - U @ (U.T @ ones)
+    norm = math.sqrt(np.sum(n * n))
+    if norm < 1e-12:
+        return 0.0, grad
+    nh = n / norm
+    i_star = np.argmin(nh)
+    eta = nh[i_star]
+    g = eta / math.sqrt(eta * eta + 1.0)
+    dg = 1.0 / (eta * eta + 1.0) ** 1.5
+    ratio = sv[-1] / sv[0]
+    scale = math.sqrt(m + 1)
+    K = ratio * scale * g
+    y = Vt.T @ ((U.T @ ones) / sv)  # L⁺ 1
+    W = U / sv  # L⁺ᵀ = U Σ⁻¹ Vᵀ, applied as W @ (Vt @ x)
+    u1, v1 = U[:, 0].copy(), Vt[0].copy()
+    uc, vc = U[:, -1].copy(), Vt[-1].copy()
+    for j in range(nq):
+        dL = dL_c[j]
+        d_max = u1 @ (dL @ v1)
+        d_min = uc @ (dL @ vc)
+        a = dL @ y
+        a = a - U @ (U.T @ a)  # (I − P) dL L⁺ 1
+        b = W @ (Vt @ (dL.T @ n))  # L⁺ᵀ dLᵀ (I − P) 1
+        dn = -(a + b)
+        dnh = (dn - nh * (nh @ dn)) / norm
+        d_ratio = d_min / sv[0] - sv[-1] * d_max / (sv[0] * sv[0])
+        grad[j] = scale * (d_ratio * g + ratio * dg * dnh[i_star])
+    return K, grad
+
+
 def unilateral_dexterity(L_c: np.ndarray) -> float:
     """K of a cable Jacobian restricted to the cable-driven coordinates, (m, n_c)."""
     return float(_unilateral_dexterity(np.ascontiguousarray(L_c, dtype=float)))
@@ -86,24 +126,18 @@ class ManipulabilityAvoidance:
         self.settings = settings
         self.period = period
         self.columns = robot.cable_driven_coordinates
-        self.fd_coordinates = np.intersect1d(robot.cable_affected_coordinates, np.arange(robot.n))
 
     def value(self, L: np.ndarray) -> float:
         """K from a full (m, n) cable Jacobian."""
         return unilateral_dexterity(L[:, self.columns])
 
-    def gradient(self, q: np.ndarray, K: float) -> np.ndarray:
-        """Forward-difference ∇K at q. Uses the robot's private context and leaves it at q."""
-        robot = self.robot
-        grad = np.zeros(robot.n)
-        h = self.settings.step
-        qh = q.copy()
-        for j in self.fd_coordinates:
-            qh[j] = q[j] + h
-            grad[j] = (_unilateral_dexterity(robot.cable_jacobian_fast(qh)[:, self.columns]) - K) / h
-            qh[j] = q[j]
-        robot.set_state(q)
-        return grad
+    def value_and_gradient(self, terms) -> tuple[float, np.ndarray]:
+        """K and the analytic ∇K at the tick's state (uses ∂L/∂q from the robot)."""
+        D = self.robot.cable_jacobian_derivative(terms)
+        L_c = np.ascontiguousarray(terms.L[:, self.columns])
+        dL_c = np.ascontiguousarray(D[:, :, self.columns])
+        K, grad = _dexterity_and_gradient(L_c, dL_c)
+        return float(K), grad
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
@@ -111,7 +145,7 @@ class ManipulabilityAvoidance:
         s = self.settings
         K = self.value(terms.L)
         hard = hard_row_active(K, s.hard_limit, s.hard_band)
-        grad = self.gradient(terms.q, K) if (need_gradient or hard) else np.zeros(self.robot.n)
+        grad = self.value_and_gradient(terms)[1] if (need_gradient or hard) else np.zeros(self.robot.n)
         return AvoidanceResult(
             name=self.name,
             h=K,

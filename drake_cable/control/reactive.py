@@ -12,7 +12,6 @@ Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, 
 A failed solve or a non-finite input is reported (status and reason), never raised.
 """
 
-
 import math
 import time
 from dataclasses import dataclass, field

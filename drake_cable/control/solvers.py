@@ -154,7 +154,12 @@ class ProxsuiteBackend:
             return QPSolution(np.array(solver.results.x), OK, "", elapsed, int(solver.results.info.iter), 1)
         infeasible = status in (ps.proxqp.PROXQP_PRIMAL_INFEASIBLE,)
         return QPSolution(
-            np.full(qp.nz, np.nan), INFEASIBLE if infeasible else FAILED, f"proxsuite: {status}", elapsed, 0, -1
+            np.full(qp.nz, np.nan),
+            INFEASIBLE if infeasible else FAILED,
+            f"proxsuite: {status}",
+            elapsed,
+            0,
+            -1,
         )
 
 

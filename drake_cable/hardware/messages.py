@@ -183,7 +183,9 @@ class CableCommand:
         """Parse a serial payload; raises ``ValueError`` if it is malformed."""
         payload = bytes(payload)
         if len(payload) < _COMMAND_HEADER.size:
-            raise ValueError(f"payload: {len(payload)} bytes, shorter than the {_COMMAND_HEADER.size}-byte header")
+            raise ValueError(
+                f"payload: {len(payload)} bytes, shorter than the {_COMMAND_HEADER.size}-byte header"
+            )
         utime, seq, m, p, flags = _COMMAND_HEADER.unpack_from(payload)
         expected = _COMMAND_HEADER.size + 4 * (2 * m + p)
         if len(payload) != expected:
@@ -286,7 +288,9 @@ class ArmStatus:
         """Parse a serial payload; raises ``ValueError`` if it is malformed."""
         payload = bytes(payload)
         if len(payload) < _STATUS_HEADER.size:
-            raise ValueError(f"payload: {len(payload)} bytes, shorter than the {_STATUS_HEADER.size}-byte header")
+            raise ValueError(
+                f"payload: {len(payload)} bytes, shorter than the {_STATUS_HEADER.size}-byte header"
+            )
         utime, seq, command_seq, m, p, fault, flags = _STATUS_HEADER.unpack_from(payload)
         if flags & ~_HAS_TENSIONS:
             raise ValueError(f"flags: reserved bits set (0x{flags:08x})")

@@ -54,7 +54,9 @@ class Optimizer(abc.ABC):
             RuntimeError: the optimiser is :attr:`done`.
         """
         if self.done:
-            raise RuntimeError(f"{type(self).__name__} is done after {self._iteration} iterations; nothing to ask")
+            raise RuntimeError(
+                f"{type(self).__name__} is done after {self._iteration} iterations; nothing to ask"
+            )
         return [c.copy() for c in self._candidates()]
 
     def tell(self, candidates: Sequence[np.ndarray], scores: Sequence[float]) -> None:
@@ -192,7 +194,9 @@ def check_state_kind(state: dict, kind: str) -> None:
         raise ValueError(f"state.kind: expected {kind!r}, got {state.get('kind')!r}")
 
 
-def check_vector(name: str, value: Any, dimension: int | None = None, *, allow_inf: bool = False) -> np.ndarray:
+def check_vector(
+    name: str, value: Any, dimension: int | None = None, *, allow_inf: bool = False
+) -> np.ndarray:
     """``value`` as a 1-D float array (a copy), checked for length, NaN and (unless allowed) ±inf."""
     try:
         array = np.array(value, dtype=float)
@@ -222,8 +226,16 @@ def check_bounds(
         raise ValueError(f"{'lower' if lower is None else 'upper'}: finite bounds are required, got None")
     if dimension is None:  # the bounds fix the dimension
         dimension = check_vector("lower", lower, allow_inf=True).size
-    lo = np.full(dimension, -math.inf) if lower is None else check_vector("lower", lower, dimension, allow_inf=True)
-    hi = np.full(dimension, math.inf) if upper is None else check_vector("upper", upper, dimension, allow_inf=True)
+    lo = (
+        np.full(dimension, -math.inf)
+        if lower is None
+        else check_vector("lower", lower, dimension, allow_inf=True)
+    )
+    hi = (
+        np.full(dimension, math.inf)
+        if upper is None
+        else check_vector("upper", upper, dimension, allow_inf=True)
+    )
     if require_finite:
         for name, bound in (("lower", lo), ("upper", hi)):
             if not np.all(np.isfinite(bound)):
@@ -235,7 +247,9 @@ def check_bounds(
     return lo, hi
 
 
-def check_real(name: str, value: Any, *, low: float = -math.inf, high: float = math.inf, open_low: bool = False) -> float:
+def check_real(
+    name: str, value: Any, *, low: float = -math.inf, high: float = math.inf, open_low: bool = False
+) -> float:
     """``value`` as a finite float in [low, high] (or (low, high] if ``open_low``)."""
     if isinstance(value, bool):
         raise ValueError(f"{name}: expected a real number, got {value!r}")

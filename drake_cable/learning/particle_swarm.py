@@ -84,7 +84,9 @@ class ParticleSwarm(Optimizer):
         self._particles = check_int("particles", particles, low=1)
         self._iterations = check_int("iterations", iterations, low=1)
         self._inertia = check_real("inertia", inertia, low=0.0)
-        self._inertia_final = None if inertia_final is None else check_real("inertia_final", inertia_final, low=0.0)
+        self._inertia_final = (
+            None if inertia_final is None else check_real("inertia_final", inertia_final, low=0.0)
+        )
         self._phi_p = check_real("phi_p", phi_p, low=0.0)
         self._phi_g = check_real("phi_g", phi_g, low=0.0)
         self._seed = check_int("seed", seed, low=0)
@@ -94,7 +96,9 @@ class ParticleSwarm(Optimizer):
             outside = np.flatnonzero((self._initial < lo) | (self._initial > hi))
             if outside.size:
                 j = int(outside[0])
-                raise ValueError(f"initial: initial[{j}] = {self._initial[j]} is outside the bounds [{lo[j]}, {hi[j]}]")
+                raise ValueError(
+                    f"initial: initial[{j}] = {self._initial[j]} is outside the bounds [{lo[j]}, {hi[j]}]"
+                )
 
         self._rng = np.random.Generator(np.random.PCG64(self._seed))
         shape = (self._particles, self.dimension)

@@ -14,8 +14,12 @@ and solves the nonlinear least-squares problem
 
 by a Levenberg–Marquardt iteration (damped Gauss–Newton): with r = l(q) − l_meas and
 L_u = ∂l/∂q_u, the step solves (L_uᵀL_u + μI) Δ = −L_uᵀr; a step is accepted when it lowers the
-cost, and μ (tiny by default, so accepted steps are Gauss–Newton steps with quadratic
-convergence for consistent lengths) grows on rejections. With m > |u| noisy lengths are
+cost (up to the cost's roundoff, ≈ 2‖r‖·16ε·max|l|: below that, changes of the cost are noise
+while the gradient is still computed accurately), and μ (tiny by default, so accepted steps
+are Gauss–Newton steps with quadratic convergence for consistent lengths) grows on
+rejections. The iteration stops when the step is below 1e-14·(1 + ‖q‖), when a step makes
+no measurable progress and the gradient is already small (or after 3 such steps), after 8
+consecutive rejections, or at ``max_iterations``. With m > |u| noisy lengths are
 inconsistent, so the residual at the solution is not zero; *converged* therefore means that
 the normal-equation gradient ‖L_uᵀr‖ vanishes (to ``tolerance``·(1 + ‖l_meas‖)), i.e. q is a
 stationary point of the least-squares cost.
@@ -32,8 +36,10 @@ from dataclasses import dataclass
 import numpy as np
 
 _STEP_TOLERANCE = 1e-14  # stop when ‖Δ‖ < this·(1 + ‖q‖)
-_STALL = 1e-15  # an accepted step lowering the cost by less than this·cost ends the iteration
-_MAX_REJECTIONS = 8  # consecutive rejected steps before giving up (cost stall)
+_STALL = 1e-15  # an accepted step lowering the cost by less than this·cost made no progress
+_MAX_STALLS = 3  # consecutive steps without progress before giving up (cost stall)
+_MAX_REJECTIONS = 8  # consecutive rejected steps before giving up
+_ROUNDOFF = 16.0 * np.finfo(float).eps  # relative accuracy of one cable-length evaluation
 
 
 @dataclass
@@ -76,14 +82,18 @@ class ForwardKinematics:
     context.
     """
 
-    def __init__(self, robot, *, unknown=None, max_iterations: int = 20, tolerance: float = 1e-12, damping=1e-9):
+    def __init__(
+        self, robot, *, unknown=None, max_iterations: int = 20, tolerance: float = 1e-12, damping=1e-9
+    ):
         self.robot = robot
         n = robot.n
         if unknown is None:
             unknown = robot.cable_driven_coordinates
         u = np.asarray(unknown, dtype=int).reshape(-1)
         if u.size and (u.min() < 0 or u.max() >= n):
-            raise ValueError(f"{robot.name}: unknown coordinate indices must lie in [0, {n}), got {u.tolist()}")
+            raise ValueError(
+                f"{robot.name}: unknown coordinate indices must lie in [0, {n}), got {u.tolist()}"
+            )
         if len(np.unique(u)) != len(u):
             raise ValueError(f"{robot.name}: repeated unknown coordinate indices {u.tolist()}")
         self.unknown = np.sort(u)
@@ -171,16 +181,21 @@ class ForwardKinematics:
         if len(u) == 0:
             return FKResult(q, np.sqrt(cost), 0, True, "")
         tol_g = self.tolerance * (1.0 + float(np.sqrt(l_meas @ l_meas)))
+        # Resolution of one residual evaluation, and of the cost near the current residual:
+        # cost changes below it are roundoff, so they neither reject a step nor count as progress.
+        eps_r = _ROUNDOFF * (1.0 + float(np.max(np.abs(l_meas))))
         Lu = robot.cable_jacobian_fast(q)[:, u]
         if not np.all(np.isfinite(Lu)):
             return FKResult(q, np.sqrt(cost), 0, False, "cable Jacobian undefined at the warm start")
         g = Lu.T @ r
         H = Lu.T @ Lu
-        mu_min = self.damping * max(float(np.max(np.diag(H))), 1e-300)
+        h_max = max(float(np.max(np.diag(H))), 1e-300)
+        mu_min = self.damping * h_max
         mu = mu_min
         eye = np.eye(len(u))
         iterations = 0
         rejections = 0
+        stalls = 0
         stop = "maximum iterations reached"
         while iterations < self.max_iterations:
             iterations += 1
@@ -189,11 +204,10 @@ class ForwardKinematics:
             except np.linalg.LinAlgError:
                 step = None
             if step is None or not np.all(np.isfinite(step)):
-                if mu >= 1e10 * max(mu_min, 1e-300):
+                if mu >= 1e6 * h_max:
                     stop = "singular normal equations"
                     break
-                mu = max(10.0 * mu, 1e-6 * max(float(np.max(np.diag(H))), 1e-300))
-                rejections += 1
+                mu = max(10.0 * mu, 1e-6 * h_max)
                 continue
             if np.sqrt(step @ step) < _STEP_TOLERANCE * (1.0 + np.sqrt(q @ q)):
                 stop = "step below tolerance"
@@ -202,7 +216,8 @@ class ForwardKinematics:
             q_trial[u] += step
             r_trial = robot.cable_lengths(q_trial) - l_meas
             cost_trial = float(r_trial @ r_trial)
-            if cost_trial < cost:  # NaN compares False: undefined geometry is a rejection
+            slack = 2.0 * eps_r * (np.sqrt(cost) + eps_r)
+            if cost_trial < cost + slack:  # NaN compares False: undefined geometry is a rejection
                 Lu_trial = robot.cable_jacobian_fast(q_trial)[:, u]
                 if not np.all(np.isfinite(Lu_trial)):
                     stop = "cable Jacobian undefined"
@@ -213,15 +228,19 @@ class ForwardKinematics:
                 H = Lu.T @ Lu
                 mu = max(mu / 3.0, mu_min)
                 rejections = 0
-                if decrease <= _STALL * cost:
-                    stop = "cost decrease stalled"
-                    break
+                if decrease <= max(_STALL * cost, slack):  # no measurable progress
+                    stalls += 1
+                    if stalls >= _MAX_STALLS or float(np.sqrt(g @ g)) <= tol_g:
+                        stop = "cost decrease stalled"
+                        break
+                else:
+                    stalls = 0
             else:
                 rejections += 1
                 if rejections >= _MAX_REJECTIONS:
-                    stop = "cost decrease stalled"
+                    stop = "cost decrease stalled (steps rejected)"
                     break
-                mu = max(10.0 * mu, 1e-4 * max(float(np.max(np.diag(H))), 1e-300))
+                mu = max(10.0 * mu, 1e-4 * h_max)
         g_norm = float(np.sqrt(g @ g))
         converged = bool(g_norm <= tol_g)
         reason = "" if converged else f"{stop}; gradient ‖L_uᵀr‖ = {g_norm:.3g} > {tol_g:.3g}"

@@ -20,6 +20,12 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_cable.errors import ModelError
+from drake_cable.model.cable_derivatives import (
+    BODY_POINT,
+    PULLEY_POINT,
+    WORLD_POINT,
+    cable_jacobian_derivative,
+)
 from drake_cable.model.cables import CableRouting, CableState
 from drake_cable.model.plant import PlantInfo, build_plant
 from drake_cable.model.schema import JOINT_TYPES, WORLD, RobotSpec, load_spec
@@ -66,6 +72,7 @@ class TickTerms:
     link_segments: np.ndarray
 
 
+_ORIGIN = np.zeros(3)
 _MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 
 
@@ -197,6 +204,7 @@ class CableRobot:
         )
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
+        self._init_derivative_tables()
         eig = np.linalg.eigvalsh(self.mass_matrix(self.q_initial))
         if not eig[0] > 1e-12 * max(eig[-1], 1e-300):
             raise ModelError(
@@ -371,7 +379,83 @@ class CableRobot:
             link_segments=self._link_segments() if link_segments else np.zeros((0, 2, 3)),
         )
 
+    def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
+        """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see
+        :mod:`drake_cable.model.cable_derivatives`)."""
+        self.set_state(terms.q)
+        # World joint axes from the spatial Jacobians of the bodies carrying attachments:
+        # revolute columns' angular part, prismatic columns' translational part.
+        axes = self._axes_buffer
+        for body, on_path in zip(self.cables.group_bodies, self._group_on_path):
+            J = self._cols(
+                self.plant.CalcJacobianSpatialVelocity(
+                    self._ctx, JacobianWrtVariable.kV, body.body_frame(), _ORIGIN, self._world, self._world
+                )
+            )
+            cols = np.where(self._revolute[:, None], J[:3].T, J[3:].T)
+            axes[on_path] = cols[on_path]
+        r = self.cables
+        return cable_jacobian_derivative(
+            terms.cable_points,
+            np.ascontiguousarray(terms.cable_point_jacobians),
+            self._point_kind,
+            self._point_group,
+            self._pulley_next,
+            self._slot_F,
+            self._slot_axis,
+            self._slot_R,
+            self._group_on_path,
+            axes,
+            self._revolute,
+            self._ancestor_or_self,
+            r.segment_start_index,
+            r.segment_end_index,
+            r.segment_cable,
+            self.m,
+        )
+
     # ------------------------------------------------------------------ helpers
+
+    def _init_derivative_tables(self) -> None:
+        """Joint structure for :meth:`cable_jacobian_derivative`."""
+        plant = self.plant
+        joints = self.info.joints
+        self._joint_bodies = [j.child_body() for j in joints]
+        self._revolute = np.array([j.type_name() == "revolute" for j in joints])
+        world = plant.world_body().index()
+
+        def chain(body):  # body and its ancestors (Drake bodies)
+            out = []
+            while body.index() != world:
+                out.append(body.index())
+                body = plant.GetJointByName(self._parent_joint_name[body.index()]).parent_body()
+            return out
+
+        self._parent_joint_name = {}
+        for ji in plant.GetJointIndices():
+            joint = plant.get_joint(ji)
+            self._parent_joint_name[joint.child_body().index()] = joint.name()
+        chains = [set(chain(b)) for b in self._joint_bodies]
+        self._ancestor_or_self = np.array(
+            [[self._joint_bodies[j].index() in chains[k] for k in range(self.n)] for j in range(self.n)]
+        )
+        r = self.cables
+        group_chains = [set(chain(b)) for b in r.group_bodies]
+        self._group_on_path = np.array(
+            [[self._joint_bodies[k].index() in g for k in range(self.n)] for g in group_chains]
+        ).reshape(len(group_chains), self.n)
+        codes = {"world": WORLD_POINT, "body": BODY_POINT, "pulley": PULLEY_POINT}
+        self._point_kind = np.array([codes[k] for k in r.point_kind], dtype=np.int64)
+        self._point_group = np.array(r._point_group, dtype=np.int64)
+        _, F, axis, radius = r.pulley_parameters()
+        self._pulley_next = np.full(r.n_points, -1, dtype=np.int64)
+        self._slot_F = np.zeros((r.n_points, 3))
+        self._slot_axis = np.zeros((r.n_points, 3))
+        self._slot_R = np.zeros(r.n_points)
+        for k, slot in enumerate(r._pulley_slot):
+            self._pulley_next[slot] = r._pulley_next[k]
+            self._slot_F[slot], self._slot_axis[slot], self._slot_R[slot] = F[k], axis[k], radius[k]
+        self._axes_buffer = np.zeros((self.n, 3))
 
     def _set_q(self, q) -> None:
         self.set_state(q)

@@ -63,15 +63,16 @@ class _NoisySensor(LeafSystem):
         self._robot = robot
         self._nq = robot.plant.num_positions()
         self._state = self.DeclareVectorInputPort("plant_state", self._nq + robot.plant.num_velocities())
-        self._noise_key: int | None = None
+        self._noise_key: tuple | None = None
         self._noise = np.zeros(0)
 
     def noise(self, t: float, size: int) -> np.ndarray:
         """The noise at time t (pure function of seed and sample index)."""
         k = sample_index(t, self.period)
-        if k != self._noise_key:
+        key = (self.seed, k, self.sigma, size)
+        if key != self._noise_key:  # a memo of the pure function, not state
             self._noise = sample_noise(self.seed, k, self.sigma, size)
-            self._noise_key = k
+            self._noise_key = key
         return self._noise
 
     def _q_model(self, context) -> np.ndarray:
@@ -141,7 +142,9 @@ class JointEncoders(_NoisySensor):
         coords = robot.actuated_coordinates if coordinates is None else coordinates
         self.coordinates = np.asarray(coords, dtype=int).reshape(-1)
         if self.coordinates.size and (self.coordinates.min() < 0 or self.coordinates.max() >= robot.n):
-            raise ValueError(f"encoder coordinates must lie in [0, {robot.n}), got {self.coordinates.tolist()}")
+            raise ValueError(
+                f"encoder coordinates must lie in [0, {robot.n}), got {self.coordinates.tolist()}"
+            )
         self.DeclareVectorOutputPort(
             "encoders",
             BasicVector(len(self.coordinates)),
