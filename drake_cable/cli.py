@@ -100,6 +100,38 @@ def _cmd_run(args) -> int:
     return 0 if result.success else 1
 
 
+def _cmd_ilc(args) -> int:
+    from pathlib import Path
+
+    from drake_cable.learning.ilc import run_ilc
+    from drake_cable.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.duration is not None:
+        scenario.duration = args.duration
+    if args.iterations is not None:
+        scenario.ilc.pattern_search.iterations = args.iterations
+        scenario.ilc.particle_swarm.iterations = args.iterations
+        scenario.ilc.pre_iterations = min(scenario.ilc.pre_iterations, args.iterations)
+    out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}"
+    result = run_ilc(
+        scenario,
+        out,
+        resume=args.resume,
+        executor=args.executor,
+        workers=args.workers,
+        address=args.scheduler,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    r = result.report
+    word = "resumed and finished" if result.resumed else "finished"
+    print(f"ILC {r['scenario']} {word}: {r['total_rollouts']} rollouts in {r['wall_time_s']:.1f} s")
+    print(f"  P(theta0) = {r['P_theta0']}, best P = {r['best_P']} (reduction {r['P_reduction']})")
+    print(f"  best theta = {[round(x, 4) for x in r['best_theta']]}")
+    print(f"  outputs: {out}/ (ilc.json, history.csv, rollout_theta0/, rollout_best/, *.png)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drake-cable", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -115,6 +147,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="override the run duration [s]")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("ilc", help="iterative learning of theta over repeated runs (checkpointed)")
+    p.add_argument("scenario", help="scenario file or shipped scenario name (with an ilc section)")
+    p.add_argument("--out", help="output directory (default runs/<scenario name>)")
+    p.add_argument("--resume", action="store_true", help="continue the run found in --out")
+    p.add_argument("--executor", choices=["serial", "process", "dask"], help="how rollouts run")
+    p.add_argument("--workers", type=int, help="worker processes (process, dask)")
+    p.add_argument(
+        "--scheduler", help="dask: an existing scheduler address (default: a private local cluster)"
+    )
+    p.add_argument("--iterations", type=int, help="override the optimiser's iterations (quick runs)")
+    p.add_argument("--duration", type=float, help="override the trajectory run duration [s]")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_ilc)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
     p.add_argument("what", choices=["model", "controller"])

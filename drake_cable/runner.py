@@ -12,7 +12,6 @@ e, q, v, a, diagnostics and their names) and PNG plots.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ from drake_cable.control.reactive import DIAG, DIAGNOSTICS, OK
 from drake_cable.diagram import CableRobotDiagram, build_diagram
 from drake_cable.metrics import summarize, tracking_errors
 from drake_cable.scenario import Scenario, scenario_to_dict
+from drake_cable.serialization import write_json
 
 
 @dataclass
@@ -108,7 +108,7 @@ def simulate(
         "failure_reason": failure_reason,
         "duration": duration,
         "control_rate_hz": 1.0 / period,
-        "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],
+        "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],  # "-inf": beta = 0
     }
     summary.update(summarize(robot, trace))
     summary["wall_time_s"] = wall
@@ -165,14 +165,6 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
     }
 
 
-def _json_default(value):
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return str(value)
-
-
 def write_run(result: RunResult, out_dir: str | Path, scenario: Scenario | None = None, robot=None) -> Path:
     """Write summary.json, trace.npz and the plots into ``out_dir`` (created if needed)."""
     out = Path(out_dir)
@@ -180,7 +172,7 @@ def write_run(result: RunResult, out_dir: str | Path, scenario: Scenario | None 
     summary = dict(result.summary)
     if scenario is not None:
         summary["settings"] = scenario_to_dict(scenario)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default, allow_nan=True))
+    write_json(out / "summary.json", summary)
     np.savez_compressed(out / "trace.npz", **result.trace)
     if robot is not None and len(result.trace["t"]):
         from drake_cable.plotting import plot_run

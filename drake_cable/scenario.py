@@ -18,6 +18,7 @@ import numpy as np
 
 from drake_cable.control.reactive import ControllerSettings, theta_vector
 from drake_cable.errors import ScenarioError
+from drake_cable.learning.ilc import ILCSettings
 
 MODES = ("simulation", "hardware")
 SHAPES = ("star", "rose", "cylinder_sine", "spherical_helix", "toroidal", "rectangular", "waypoints", "hold")
@@ -120,6 +121,7 @@ class Scenario:
     controller: ControllerSettings = field(default_factory=ControllerSettings)
     theta: ThetaConfig = field(default_factory=ThetaConfig)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    ilc: ILCSettings = field(default_factory=ILCSettings)
     source: str = ""
 
     # ------------------------------------------------------------------ derived values
@@ -250,6 +252,18 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
     if not sim.max_tracking_error > 0:
         fail("simulation.max_tracking_error", "must be positive")
     from drake_cable.control.solvers import SOLVERS
+    from drake_cable.learning.executors import EXECUTORS
+    from drake_cable.learning.performance import NORMALIZATIONS
+
+    ilc = s.ilc
+    if ilc.optimizer not in ("pattern_search", "particle_swarm"):
+        fail("ilc.optimizer", f"unknown optimizer {ilc.optimizer!r} (pattern_search, particle_swarm)")
+    if ilc.performance.normalization not in NORMALIZATIONS:
+        fail("ilc.performance.normalization", f"unknown mode (known: {', '.join(NORMALIZATIONS)})")
+    if ilc.executor not in EXECUTORS:
+        fail("ilc.executor", f"unknown executor {ilc.executor!r} (known: {', '.join(EXECUTORS)})")
+    if ilc.workers < 1:
+        fail("ilc.workers", "must be >= 1")
 
     if c.solver not in SOLVERS:
         fail("controller.solver", f"unknown solver {c.solver!r} (known: {', '.join(SOLVERS)})")

@@ -7,7 +7,7 @@ import pytest
 
 os.environ.setdefault("LCM_DEFAULT_URL", "memq://")
 os.environ["LCM_DEFAULT_URL"] = "memq://"
-os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 TEST_MODELS = Path(__file__).parent / "models"

@@ -1,0 +1,132 @@
+"""Executors run the rollouts of one ILC iteration: in-process (default), a local process
+pool, or Dask distributed (optional, ``pip install drake-cable[dask]``), locally or on a cluster.
+
+Every executor returns the records in the order of the θs it was given, and each rollout is a
+deterministic function of θ (fresh reset, fixed seeds, deterministic QP solver), so the results
+are identical bit for bit whichever executor runs them.
+
+Each process-pool or Dask worker builds the scenario's diagram once when it starts; only θ
+vectors and result dictionaries travel.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+
+from drake_cable.learning.rollout import RolloutWorker
+
+EXECUTORS = ("serial", "process", "dask")
+
+_WORKER: RolloutWorker | None = None
+
+
+def _init_process_worker(scenario) -> None:
+    global _WORKER
+    os.environ.setdefault("LCM_DEFAULT_URL", "memq://")
+    _WORKER = RolloutWorker(scenario)
+
+
+def _run_in_process_worker(theta) -> dict:
+    return _WORKER.run(theta)
+
+
+class SerialExecutor:
+    """Rollouts one after the other in this process (one diagram, reset per rollout)."""
+
+    name = "serial"
+
+    def __init__(self, scenario):
+        self.worker = RolloutWorker(scenario)
+        self.workers = 1
+
+    def map(self, thetas) -> list[dict]:
+        return [self.worker.run(t) for t in thetas]
+
+    def close(self) -> None:
+        pass
+
+
+class ProcessExecutor:
+    """A pool of ``workers`` local processes (``spawn`` start method: each worker imports
+    pydrake afresh and builds its diagram once)."""
+
+    name = "process"
+
+    def __init__(self, scenario, workers: int):
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers}")
+        self.workers = workers
+        ctx = mp.get_context("spawn")
+        self._pool = ctx.Pool(workers, initializer=_init_process_worker, initargs=(scenario,))
+
+    def map(self, thetas) -> list[dict]:
+        return self._pool.map(_run_in_process_worker, [list(map(float, t)) for t in thetas], chunksize=1)
+
+    def close(self) -> None:
+        self._pool.terminate()
+        self._pool.join()
+
+
+class DaskExecutor:
+    """Dask distributed actors, each holding one diagram (``pip install 'drake-cable[dask]'``).
+
+    ``address=None`` starts a private local cluster of ``workers`` processes bound to
+    127.0.0.1 with no dashboard; otherwise it connects to an existing scheduler
+    (``"tcp://host:8786"``). (Ray was the first choice, but Ray 2.61's raylet, GCS and worker
+    servers listen on all interfaces whatever ``node_ip_address`` says, so it cannot be
+    confined to loopback on this machine.)
+    """
+
+    name = "dask"
+
+    def __init__(self, scenario, workers: int, address: str | None = None):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError as exc:
+            raise ValueError(
+                "the dask executor needs dask distributed: pip install 'drake-cable[dask]'"
+            ) from exc
+        if workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers}")
+        self._cluster = None
+        if address is None:
+            self._cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                scheduler_port=0,
+                dashboard_address=None,
+                worker_dashboard_address=None,
+            )
+            self._client = Client(self._cluster)
+        else:
+            self._client = Client(address)
+        n_available = len(self._client.scheduler_info()["workers"])
+        self.workers = max(1, min(workers, n_available))
+        futures = [
+            self._client.submit(RolloutWorker, scenario, actor=True, pure=False) for _ in range(self.workers)
+        ]
+        self._actors = [f.result() for f in futures]
+
+    def map(self, thetas) -> list[dict]:
+        futures = [self._actors[i % self.workers].run(list(map(float, t))) for i, t in enumerate(thetas)]
+        return [f.result() for f in futures]
+
+    def close(self) -> None:
+        self._actors = []
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(kind: str, scenario, workers: int = 1, address: str | None = None):
+    """An executor by name: ``serial`` (default), ``process`` or ``dask``."""
+    if kind == "serial":
+        return SerialExecutor(scenario)
+    if kind == "process":
+        return ProcessExecutor(scenario, workers)
+    if kind == "dask":
+        return DaskExecutor(scenario, workers, address)
+    raise ValueError(f"unknown executor {kind!r} (known: {', '.join(EXECUTORS)})")

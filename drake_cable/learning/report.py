@@ -1,0 +1,190 @@
+"""The outputs of an ILC run: ``ilc.json``, ``history.csv``, the θ₀ and best rollouts' traces
+and the plots (P over iterations, θ over iterations, tracking error and δ_min before/after,
+cable forces before/after)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from drake_cable.control.reactive import DIAG
+from drake_cable.serialization import json_safe, write_json
+
+_HEADER = [
+    "phase",
+    "iteration",
+    "index",
+    "P",
+    "P_E",
+    "P_C",
+    "P_D",
+    "success",
+    "failure_reason",
+    "wall_time_s",
+]
+
+
+def history_csv(records: list[dict], n: int) -> str:
+    """One row per rollout: phase, iteration, index, P and its parts, success, θ components."""
+    theta_cols = [f"theta_{i}" for i in range(n + 2)]
+    lines = [",".join(_HEADER + theta_cols)]
+    for r in records:
+        reason = (r.get("failure_reason") or "").replace(",", ";").replace("\n", " ")
+        row = [
+            r["phase"],
+            str(r["iteration"]),
+            str(r["index"]),
+            repr(float(r["P"])),
+            *(repr(float(r["parts"][k])) for k in ("E", "C", "D")),
+            str(bool(r["success"])).lower(),
+            f'"{reason}"' if reason else "",
+            f"{r['wall_time_s']:.4f}",
+            *(repr(float(x)) for x in r["theta"]),
+        ]
+        lines.append(",".join(row))
+    return "\n".join(lines) + "\n"
+
+
+def _finite(x):
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def write_outputs(
+    out: Path, scenario, state: dict, theta0: np.ndarray, settings, executor: str, workers: int
+) -> dict:
+    """Replay θ₀ and the best θ with traces, then write ilc.json, traces and plots."""
+    from drake_cable.learning.performance import Normalizer, score
+    from drake_cable.learning.rollout import RolloutWorker
+    from drake_cable.runner import RunResult, write_run
+    from drake_cable.scenario import scenario_to_dict
+
+    main = [r for r in state["records"] if r["phase"] == "main"]
+    best = min(main, key=lambda r: (r["P"], len(main)), default=None)
+    best_theta = np.asarray(best["theta"]) if best is not None and math.isfinite(best["P"]) else theta0
+    worker = RolloutWorker(scenario)
+    replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
+    robot = worker.robot
+    for name, rec in replays.items():
+        write_run(RunResult(rec["full_summary"], rec["trace"]), out / f"rollout_{name}", scenario, robot)
+    normalizer = Normalizer.from_state_dict(state["normalizer"])
+    if settings.performance.normalization == "separate":
+        normalizer = Normalizer("separate", normalizer.parts, dict(state["pre_minima"]))
+    from drake_cable.learning.ilc import _weights
+
+    weights = _weights(settings, normalizer.parts, "main")
+    P0 = score(replays["theta0"]["parts"], replays["theta0"]["success"], weights, normalizer)
+    P_best = score(replays["best"]["parts"], replays["best"]["success"], weights, normalizer)
+    main_iters = [it for it in state["iterations"] if it["phase"] == "main"]
+    total = len(state["records"])
+    report = {
+        "scenario": scenario.name,
+        "settings": scenario_to_dict(scenario),
+        "theta0": theta0.tolist(),
+        "P_theta0": _finite(P0),
+        "best_theta": best_theta.tolist(),
+        "best_P": _finite(P_best),
+        "P_reduction": _finite(1.0 - P_best / P0) if P0 and math.isfinite(P0) else None,
+        "P_per_iteration": [_finite(it["best_P"]) for it in main_iters],
+        "evaluations_per_iteration": [it["evaluations"] for it in main_iters],
+        "total_rollouts": total,
+        "failed_rollouts": sum(1 for r in state["records"] if not r["success"]),
+        "wall_time_s": state["wall_time_s"],
+        "rollouts_per_second": total / state["wall_time_s"] if state["wall_time_s"] > 0 else None,
+        "executor": executor,
+        "workers": workers,
+        "normalization": normalizer.state_dict(),
+        "parts_theta0": replays["theta0"]["parts"],
+        "parts_best": replays["best"]["parts"],
+        "summary_theta0": replays["theta0"]["summary"] | {"success": replays["theta0"]["success"]},
+        "summary_best": replays["best"]["summary"] | {"success": replays["best"]["success"]},
+        "phases": state["phases"],
+    }
+    write_json(out / "ilc.json", report)
+    report = json_safe(report)
+    try:
+        plot_ilc(out, state, replays, robot, scenario, main_iters)
+    except Exception as exc:  # noqa: BLE001 - plots never lose results
+        (out / "plot_error.txt").write_text(f"{type(exc).__name__}: {exc}\n")
+    return report
+
+
+def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    main = [r for r in state["records"] if r["phase"] == "main"]
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    its = [r["iteration"] for r in main]
+    Ps = [r["P"] if math.isfinite(r["P"]) else np.nan for r in main]
+    ax.plot(its, Ps, ".", color="0.6", ms=3, label="rollouts")
+    ax.plot([it["iteration"] for it in main_iters], [it["best_P"] for it in main_iters], "o-", label="best P")
+    ax.set_xlabel("ILC iteration")
+    ax.set_ylabel("P(θ)")
+    ax.set_title(f"{scenario.name}: trajectory performance")
+    ax.legend()
+    _save(fig, out / "P_over_iterations.png", plt)
+
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    thetas = np.array([it["best_theta"] for it in main_iters])
+    n = robot.n
+    labels = [f"d{i + 1}" for i in range(n)] + ["ln α", "ln β"]
+    for j in range(thetas.shape[1]):
+        ax.plot([it["iteration"] for it in main_iters], thetas[:, j], "-", label=labels[j])
+    ax.set_xlabel("ILC iteration")
+    ax.set_ylabel("θ (best so far)")
+    ax.legend(ncol=4, fontsize=7)
+    ax.set_title(f"{scenario.name}: θ components")
+    _save(fig, out / "theta_over_iterations.png", plt)
+
+    interference = scenario.controller.interference.enabled
+    rows = 2 if interference else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(7, 3 * rows), squeeze=False)
+    for name, style in (("theta0", "--"), ("best", "-")):
+        tr = replays[name]["trace"]
+        e = tr["e"][:, :3] if robot.r == 6 else tr["e"]
+        axes[0, 0].plot(
+            tr["t"], np.linalg.norm(e, axis=1) * 1e3, style, label="θ₀" if name == "theta0" else "θ*"
+        )
+        if interference:
+            axes[1, 0].plot(
+                tr["t"],
+                tr["diagnostics"][:, DIAG["delta_min"]],
+                style,
+                label="θ₀" if name == "theta0" else "θ*",
+            )
+    axes[0, 0].set_ylabel("‖e‖ [mm]")
+    axes[0, 0].legend()
+    axes[0, 0].set_title(f"{scenario.name}: before (θ₀) and after (θ*) ILC")
+    if interference:
+        cfg = scenario.controller.interference
+        axes[1, 0].axhline(cfg.buffer, color="gray", ls="--", lw=1)
+        axes[1, 0].axhline(cfg.hard_limit, color="k", lw=1)
+        axes[1, 0].set_ylabel("δ_min [m]")
+        axes[1, 0].legend()
+    axes[-1, 0].set_xlabel("t [s]")
+    _save(fig, out / "tracking_before_after.png", plt)
+
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for name, style in (("theta0", "--"), ("best", "-")):
+        tr = replays[name]["trace"]
+        ax.plot(
+            tr["t"],
+            np.linalg.norm(tr["a"][:, : robot.m], axis=1),
+            style,
+            label="θ₀" if name == "theta0" else "θ*",
+        )
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("‖f‖ [N]")
+    ax.legend()
+    ax.set_title(f"{scenario.name}: cable force norm before and after ILC")
+    _save(fig, out / "cable_forces_before_after.png", plt)
+
+
+def _save(fig, path, plt) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
