@@ -132,6 +132,25 @@ def _cmd_ilc(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from drake_cable.study import run_study
+
+    rows = run_study(
+        args.study,
+        args.out,
+        quick=args.quick,
+        executor=args.executor,
+        workers=args.workers,
+        address=args.scheduler,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    for row in rows:
+        b, a = row["before"]["status"], row["after"]["status"]
+        print(f"  {row['robot']:>9} {row['trajectory']:<20} before: {b:<18} after: {a}")
+    print(f"study written: {args.out}/table4.md, {args.out}/table4.csv")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drake-cable", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -161,6 +180,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="override the trajectory run duration [s]")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_ilc)
+
+    p = sub.add_parser("study", help="the Table IV robustness study (noisy feedback, before/after ILC)")
+    p.add_argument("study", help="study file, e.g. diagrams/table4.yaml")
+    p.add_argument("--out", required=True, help="output directory (cases resume from it)")
+    p.add_argument("--quick", action="store_true", help="shortened runs and one ILC iteration (CI)")
+    p.add_argument("--executor", choices=["serial", "process", "dask"])
+    p.add_argument("--workers", type=int)
+    p.add_argument("--scheduler", help="dask: an existing scheduler address")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
     p.add_argument("what", choices=["model", "controller"])

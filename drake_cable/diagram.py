@@ -116,6 +116,7 @@ class CableRobotDiagram:
     simulator: Simulator
     loggers: dict
     initial_context: object
+    estimator: object = None
 
     @property
     def period(self) -> float:
@@ -143,6 +144,45 @@ def _check_q0(scenario: Scenario, robot: CableRobot) -> np.ndarray:
     return q0
 
 
+def _add_measured_feedback(builder, scenario, robot, plant, q0, period):
+    """Plant state → cable-length sensor (+ joint encoders) → forward-kinematics estimator."""
+    from drake_cable.systems.estimator import ForwardKinematicsEstimator
+    from drake_cable.systems.sensors import CableLengthSensor, JointEncoders
+
+    fb = scenario.feedback
+    sensor = builder.AddSystem(CableLengthSensor(robot, sigma=fb.length_noise, seed=fb.seed, period=period))
+    sensor.set_name("cable_length_sensor")
+    try:
+        estimator = ForwardKinematicsEstimator(
+            robot,
+            period,
+            q_initial=q0,
+            velocity_filter_tau=fb.velocity_filter_tau,
+            max_iterations=fb.fk_max_iterations,
+        )
+    except ValueError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: feedback: {exc}") from None
+    builder.AddSystem(estimator)
+    estimator.set_name("estimator")
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
+    builder.Connect(sensor.GetOutputPort("lengths"), estimator.GetInputPort("lengths"))
+    if len(estimator.fk.known):
+        encoders = builder.AddSystem(
+            JointEncoders(
+                robot,
+                sigma=fb.encoder_noise,
+                seed=fb.seed + 1,
+                period=period,
+                resolution=fb.encoder_resolution,
+                coordinates=estimator.fk.known,
+            )
+        )
+        encoders.set_name("joint_encoders")
+        builder.Connect(plant.get_state_output_port(), encoders.GetInputPort("plant_state"))
+        builder.Connect(encoders.GetOutputPort("encoders"), estimator.GetInputPort("encoders"))
+    return estimator
+
+
 def build_diagram(scenario: Scenario) -> CableRobotDiagram:
     """Build the simulation diagram of ``scenario`` (see the module docstring)."""
     if scenario.mode != "simulation":
@@ -167,10 +207,14 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
     builder.AddSystem(controller)
     source = builder.AddSystem(tr.TrajectorySource(trajectory))
     source.set_name("reference")
-    # True-state feedback, mapped from Drake's coordinate order to the model's.
-    if robot.info.identity:
+    period = controller.period
+    estimator = None
+    if scenario.feedback.mode == "measured":
+        estimator = _add_measured_feedback(builder, scenario, robot, plant, q0, period)
+        estimate_port = estimator.GetOutputPort("state_estimate")
+    elif robot.info.identity:  # true state, already in the model's order
         estimate_port = plant.get_state_output_port()
-    else:
+    else:  # true state, mapped from Drake's coordinate order to the model's
         n = robot.n
         P = np.zeros((2 * n, 2 * n))
         P[np.arange(n), robot.info.q_index] = 1.0
@@ -182,7 +226,6 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
     builder.Connect(estimate_port, controller.GetInputPort("state_estimate"))
     builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
     builder.Connect(controller.GetOutputPort("actuation"), systems.actuation.GetInputPort("actuation"))
-    period = controller.period
     loggers = {
         "reference": LogVectorOutput(source.get_output_port(), builder, period),
         "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
@@ -190,6 +233,8 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
         "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
         "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
     }
+    if estimator is not None:
+        loggers["estimator"] = LogVectorOutput(estimator.GetOutputPort("diagnostics"), builder, period)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     if sim.plant_time_step == 0.0:
@@ -207,7 +252,18 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
     plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
     initial = context.Clone()
     built = CableRobotDiagram(
-        scenario, robot, trajectory, q0, diagram, plant, controller, source, simulator, loggers, initial
+        scenario,
+        robot,
+        trajectory,
+        q0,
+        diagram,
+        plant,
+        controller,
+        source,
+        simulator,
+        loggers,
+        initial,
+        estimator,
     )
     built.reset()
     return built

@@ -46,8 +46,10 @@ def _progress_bar(total: int, label: str, enabled: bool):
     return tqdm(total=total, desc=label, unit="tick", leave=False, mininterval=0.5)
 
 
-def _check_tick(built: CableRobotDiagram, diag: np.ndarray, q: np.ndarray) -> str | None:
+def _check_tick(built: CableRobotDiagram, diag: np.ndarray, q: np.ndarray, estimator_diag) -> str | None:
     """The failure reason after one tick, or None."""
+    if estimator_diag is not None and estimator_diag[2] < 0.5:
+        return f"state estimator did not converge (length residual {estimator_diag[0]:.3g} m)"
     status = diag[DIAG["status"]]
     if status != OK:
         return f"controller: {built.controller.law.describe(status, diag[DIAG['solver_flag']])}"
@@ -79,6 +81,7 @@ def simulate(
     ctrl_context = built.controller.GetMyContextFromRoot(context)
     plant_context = built.plant.GetMyContextFromRoot(context)
     theta_used = built.controller.get_theta(ctrl_context)
+    est_context = built.estimator.GetMyContextFromRoot(context) if built.estimator is not None else None
     failure_reason, failure_time = None, None
     bar = _progress_bar(n_ticks, scenario.name, progress)
     wall0 = time.perf_counter()
@@ -90,7 +93,12 @@ def simulate(
             failure_time = context.get_time()
             break
         diag = ctrl_context.get_discrete_state(1).get_value()
-        reason = _check_tick(built, diag, built.plant.GetPositions(plant_context))
+        est = (
+            built.estimator.GetOutputPort("diagnostics").Eval(est_context)
+            if est_context is not None
+            else None
+        )
+        reason = _check_tick(built, diag, built.plant.GetPositions(plant_context), est)
         if reason is not None:
             failure_reason, failure_time = reason, (k - 1) * period
             break
@@ -150,7 +158,10 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
     x = np.array([f[0] for f in frames]).reshape(keep, r)
     rotations = np.array([f[1] for f in frames]) if robot.r == 6 and keep else None
     e = tracking_errors(robot, x, x_d, rotations).reshape(keep, r)
-    return {
+    extra = {}
+    if "estimator" in logs:
+        extra["estimator"] = rows("estimator")
+    return extra | {
         "t": t[:keep].copy(),
         "x_d": x_d,
         "xd_d": reference[:, r : 2 * r],

@@ -81,6 +81,30 @@ class ThetaConfig:
 
 
 @dataclass
+class FeedbackConfig:
+    """What the controller is fed (TCST 2023 §IV.C, simulation mode).
+
+    Attributes:
+        mode: ``true_state`` (the plant's q, q̇) or ``measured``: cable lengths with white
+            Gaussian noise → forward kinematics (plus joint encoders for the directly actuated
+            joints, which cable lengths cannot observe) → (q, q̇).
+        length_noise: σ of the length noise [m]; the paper gives none, our default 0.1 mm.
+        encoder_noise, encoder_resolution: joint encoders' noise σ and quantisation.
+        seed: noise seed (the noise of sample k is a function of (seed, k): reproducible).
+        velocity_filter_tau: time constant of the filtered-difference velocity estimate [s].
+        fk_max_iterations: bound on the Gauss-Newton iterations per sample.
+    """
+
+    mode: str = "true_state"
+    length_noise: float = 1e-4
+    encoder_noise: float = 0.0
+    encoder_resolution: float = 0.0
+    seed: int = 0
+    velocity_filter_tau: float = 0.0
+    fk_max_iterations: int = 20
+
+
+@dataclass
 class SimulationConfig:
     """Simulated plant and run limits.
 
@@ -121,6 +145,7 @@ class Scenario:
     controller: ControllerSettings = field(default_factory=ControllerSettings)
     theta: ThetaConfig = field(default_factory=ThetaConfig)
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    feedback: FeedbackConfig = field(default_factory=FeedbackConfig)
     ilc: ILCSettings = field(default_factory=ILCSettings)
     source: str = ""
 
@@ -255,6 +280,13 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
     from drake_cable.learning.executors import EXECUTORS
     from drake_cable.learning.performance import NORMALIZATIONS
 
+    fb = s.feedback
+    if fb.mode not in ("true_state", "measured"):
+        fail("feedback.mode", f"must be true_state or measured, got {fb.mode!r}")
+    if not fb.length_noise >= 0 or not fb.encoder_noise >= 0 or not fb.encoder_resolution >= 0:
+        fail("feedback", "noise levels and the encoder resolution must be >= 0")
+    if fb.seed < 0:
+        fail("feedback.seed", "must be >= 0")
     ilc = s.ilc
     if ilc.optimizer not in ("pattern_search", "particle_swarm"):
         fail("ilc.optimizer", f"unknown optimizer {ilc.optimizer!r} (pattern_search, particle_swarm)")
