@@ -194,6 +194,18 @@ def scenario_directory() -> Path:
         return _SCENARIO_DIR
 
 
+def shipped_scenarios() -> list[str]:
+    """Names of the shipped scenario files (study files, which list ``cases``, excluded)."""
+    import yaml
+
+    names = []
+    for p in sorted(scenario_directory().glob("*.yaml")):
+        data = yaml.safe_load(p.read_text())
+        if isinstance(data, dict) and "cases" not in data:
+            names.append(p.stem)
+    return names
+
+
 def resolve_scenario_path(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.exists():
@@ -201,7 +213,7 @@ def resolve_scenario_path(name_or_path: str | Path) -> Path:
     candidate = scenario_directory() / f"{name_or_path}.yaml"
     if path.suffix == "" and candidate.is_file():
         return candidate
-    shipped = sorted(p.stem for p in scenario_directory().glob("*.yaml"))
+    shipped = shipped_scenarios()
     raise ScenarioError(f"{name_or_path}: no such scenario file (shipped scenarios: {', '.join(shipped)})")
 
 

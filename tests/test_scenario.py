@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import drake_cable as dc
-from drake_cable.scenario import load_scenario, parse_scenario, scenario_directory
+from drake_cable.scenario import load_scenario, parse_scenario, shipped_scenarios
 
-SHIPPED = sorted(p.stem for p in scenario_directory().glob("*.yaml"))
+SHIPPED = shipped_scenarios()
 
 
 @pytest.mark.parametrize("name", SHIPPED)
