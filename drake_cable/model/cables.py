@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from drake_cable.model.kinematics import body_poses, joint_kinematics
 from drake_cable.model.plant import PlantInfo
 from drake_cable.model.schema import WORLD, RobotSpec
 
@@ -152,7 +153,7 @@ def _cable_geometry(
 
 
 @njit(cache=True)
-def _cable_jacobian_rows(u, Jp, seg_start, seg_end, seg_cable, m):
+def cable_jacobian_rows(u, Jp, seg_start, seg_end, seg_cable, m):
     """L[c] = Σ over c's segments of uᵀ(J_end − J_start) (world and pulley points: J = 0)."""
     nv = Jp.shape[2]
     L = np.zeros((m, nv))
@@ -186,6 +187,53 @@ def _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, 
             W[g, 4] += f1
             W[g, 5] += f2
     return W
+
+
+@njit(cache=True)
+def cable_wrenches_at(
+    q,
+    order,
+    parent,
+    location,
+    axis,
+    revolute,
+    group_joint,
+    point_group,
+    point_local,
+    point_fixed,
+    pulley_slot,
+    pulley_next,
+    pulley_F,
+    pulley_axis,
+    pulley_R,
+    pulley_cable,
+    seg_start,
+    seg_end,
+    seg_cable,
+    m,
+    tensions,
+):
+    """One call from q (model order) to the per-body cable wrenches (see ``_cable_wrenches``):
+    compiled forward kinematics, cable geometry and wrench accumulation."""
+    R, p, _, _ = joint_kinematics(q, order, parent, location, axis, revolute)
+    X = body_poses(R, p, group_joint)
+    P, u, _, _ = _cable_geometry(
+        X,
+        point_group,
+        point_local,
+        point_fixed,
+        pulley_slot,
+        pulley_next,
+        pulley_F,
+        pulley_axis,
+        pulley_R,
+        pulley_cable,
+        seg_start,
+        seg_end,
+        seg_cable,
+        m,
+    )
+    return _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
 
 
 @dataclass
@@ -355,8 +403,31 @@ class CableRouting:
                 context, JacobianWrtVariable.kV, body.body_frame(), P_B, self._world, self._world
             )
             Jp[idx] = J.reshape(len(idx), 3, self.nv)
-        return _cable_jacobian_rows(
+        return cable_jacobian_rows(
             u, Jp, self.segment_start_index, self.segment_end_index, self.segment_cable, self.m
+        )
+
+    def wrenches_at(self, q: np.ndarray, kinematics: tuple, group_joint: np.ndarray, tensions) -> np.ndarray:
+        """As :meth:`body_wrenches`, from q (model order) and the robot's kinematic tables
+        (``CableRobot._kin``, ``_group_joint``), without a plant context."""
+        return cable_wrenches_at(
+            q,
+            *kinematics,
+            group_joint,
+            self._point_group,
+            self._point_local,
+            self._point_fixed,
+            self._pulley_slot,
+            self._pulley_next,
+            self._pulley_F,
+            self._pulley_axis,
+            self._pulley_R,
+            self._pulley_cable,
+            self.segment_start_index,
+            self.segment_end_index,
+            self.segment_cable,
+            self.m,
+            tensions,
         )
 
     def body_wrenches(self, context, tensions: np.ndarray) -> np.ndarray:

@@ -26,7 +26,16 @@ from drake_cable.model.cable_derivatives import (
     WORLD_POINT,
     cable_jacobian_derivative,
 )
-from drake_cable.model.cables import CableRouting, CableState
+from drake_cable.model.cables import CableRouting, CableState, cable_jacobian_rows
+from drake_cable.model.kinematics import (
+    angular_jacobian_and_bias,
+    body_poses,
+    cable_point_jacobians,
+    joint_kinematics,
+    point_bias,
+    point_jacobian,
+    segment_points,
+)
 from drake_cable.model.plant import PlantInfo, build_plant
 from drake_cable.model.schema import JOINT_TYPES, WORLD, RobotSpec, load_spec
 from drake_cable.rotations import rotation_to_rpy
@@ -51,6 +60,7 @@ class TickTerms:
         cable_point_jacobians: (N, 3, n) translational Jacobians of the attachment points
             (zero for world and pulley points).
         link_segments: (k, 2, 3) world end points of the configured body segments.
+        joint_axes: (n, 3) world axes of the joints.
     """
 
     q: np.ndarray
@@ -70,6 +80,7 @@ class TickTerms:
     cable_points: np.ndarray
     cable_point_jacobians: np.ndarray
     link_segments: np.ndarray
+    joint_axes: np.ndarray
 
 
 _ORIGIN = np.zeros(3)
@@ -204,7 +215,7 @@ class CableRobot:
         )
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
-        self._init_derivative_tables()
+        self._init_kinematics()
         eig = np.linalg.eigvalsh(self.mass_matrix(self.q_initial))
         if not eig[0] > 1e-12 * max(eig[-1], 1e-300):
             raise ModelError(
@@ -343,8 +354,12 @@ class CableRobot:
         return self._cols(J).reshape(len(pts), 3, self.n)
 
     def tick_terms(self, q, v, *, link_segments: bool = True) -> TickTerms:
-        """Every term of one control tick at (q, v) from one context update."""
+        """Every term of one control tick at (q, v): M, C, G from the plant (one context
+        update), the kinematics (cables, operational point, segments) from the compiled
+        joint-tree kinematics."""
         self.set_state(q, v)
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
         ctx = self._ctx
         plant = self.plant
         M = plant.CalcMassMatrix(ctx)
@@ -352,52 +367,60 @@ class CableRobot:
             M = M[np.ix_(self.info.v_index, self.info.v_index)]
         C = self._vec(plant.CalcBiasTerm(ctx))
         G = -self._vec(plant.CalcGravityGeneralizedForces(ctx))
-        cs = self.cables.evaluate(ctx, jacobian=True)
-        L = self._cols(cs.L)
-        Jp = cs.point_jacobians if self.info.identity else cs.point_jacobians[:, :, self.info.v_index]
+        R, p, a, o = self.joint_kinematics(q)
+        r = self.cables
+        P, u, _, lengths = r._geometry(body_poses(R, p, self._group_joint))
+        Jp = cable_point_jacobians(P, self._point_group, self._group_on_path, a, o, self._revolute)
+        L = cable_jacobian_rows(u, Jp, r.segment_start_index, r.segment_end_index, r.segment_cable, self.m)
         B = np.empty((self.n, self.m + self.p))
         B[:, : self.m] = -L.T
         B[:, self.m :] = self._A
-        x, R = self._operational(ctx)
+        Rb = R[self._op_joint]
+        point = Rb @ self._op_offset[:, 0] + p[self._op_joint]
+        Jt = point_jacobian(point, a, o, self._revolute, self._op_on_path)
+        bias_t = point_bias(Jt, v, a, self._revolute, self._op_on_path, self._ancestor_or_self)
+        if self._op_pose:
+            Jw, bias_w = angular_jacobian_and_bias(
+                v, a, self._revolute, self._op_on_path, self._ancestor_or_self
+            )
+            x = np.concatenate([point, rotation_to_rpy(Rb)])
+            J = np.vstack([Jt, Jw])
+            Jdot_v = np.concatenate([bias_t, bias_w])
+        else:
+            x, J, Jdot_v = point[self._op_rows], Jt[self._op_rows], bias_t[self._op_rows]
+        segments = (
+            segment_points(R, p, self._segment_joint, self._segment_points)
+            if link_segments and len(self._segment_joint)
+            else np.zeros((0, 2, 3))
+        )
         return TickTerms(
-            q=np.asarray(q, dtype=float),
-            v=np.asarray(v, dtype=float),
+            q=q,
+            v=v,
             M=M,
             C=C,
             G=G,
             L=L,
-            lengths=cs.lengths,
+            lengths=lengths,
             B=B,
             x=x,
-            J=self._op_jacobian(),
-            Jdot_v=self._op_bias(),
-            R=R,
-            cable_segments=np.stack([cs.segment_start, cs.segment_end], axis=1),
-            segment_cable=self.cables.segment_cable,
-            cable_points=cs.points,
+            J=J,
+            Jdot_v=Jdot_v,
+            R=Rb if self._op_pose else None,
+            cable_segments=np.stack([P[r.segment_start_index], P[r.segment_end_index]], axis=1),
+            segment_cable=r.segment_cable,
+            cable_points=P,
             cable_point_jacobians=Jp,
-            link_segments=self._link_segments() if link_segments else np.zeros((0, 2, 3)),
+            link_segments=segments,
+            joint_axes=a,
         )
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
         """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see
         :mod:`drake_cable.model.cable_derivatives`)."""
-        self.set_state(terms.q)
-        # World joint axes from the spatial Jacobians of the bodies carrying attachments:
-        # revolute columns' angular part, prismatic columns' translational part.
-        axes = self._axes_buffer
-        for body, on_path in zip(self.cables.group_bodies, self._group_on_path):
-            J = self._cols(
-                self.plant.CalcJacobianSpatialVelocity(
-                    self._ctx, JacobianWrtVariable.kV, body.body_frame(), _ORIGIN, self._world, self._world
-                )
-            )
-            cols = np.where(self._revolute[:, None], J[:3].T, J[3:].T)
-            axes[on_path] = cols[on_path]
         r = self.cables
         return cable_jacobian_derivative(
             terms.cable_points,
-            np.ascontiguousarray(terms.cable_point_jacobians),
+            terms.cable_point_jacobians,
             self._point_kind,
             self._point_group,
             self._pulley_next,
@@ -405,7 +428,7 @@ class CableRobot:
             self._slot_axis,
             self._slot_R,
             self._group_on_path,
-            axes,
+            terms.joint_axes,
             self._revolute,
             self._ancestor_or_self,
             r.segment_start_index,
@@ -416,46 +439,81 @@ class CableRobot:
 
     # ------------------------------------------------------------------ helpers
 
-    def _init_derivative_tables(self) -> None:
-        """Joint structure for :meth:`cable_jacobian_derivative`."""
-        plant = self.plant
-        joints = self.info.joints
-        self._joint_bodies = [j.child_body() for j in joints]
-        self._revolute = np.array([j.type_name() == "revolute" for j in joints])
-        world = plant.world_body().index()
+    def _init_kinematics(self) -> None:
+        """Joint-tree tables of the compiled kinematics (:mod:`drake_cable.model.kinematics`)
+        and of :meth:`cable_jacobian_derivative`, all in model order."""
+        spec = self.spec
+        n = self.n
+        stacks, start = {}, 0
+        for b in spec.bodies:
+            stacks[b.name] = list(range(start, start + b.joint.dofs))
+            start += b.joint.dofs
+        parent = np.full(n, -1, dtype=np.int64)
+        location = np.zeros((n, 3))
+        axis = np.zeros((n, 3))
+        revolute = np.zeros(n, dtype=np.bool_)
+        for b in spec.bodies:
+            coords = stacks[b.name]
+            for i, (k, (kind, ax)) in enumerate(zip(coords, JOINT_TYPES[b.joint.type])):
+                axis[k, "xyz".index(ax)] = 1.0
+                revolute[k] = kind == "R"
+                if i == 0:
+                    location[k] = b.joint.location
+                    parent[k] = -1 if b.joint.parent == WORLD else stacks[b.joint.parent][-1]
+                else:
+                    parent[k] = coords[i - 1]
+        order, done = [], set()
+        while len(order) < n:  # parents first
+            for k in range(n):
+                if k not in done and (parent[k] < 0 or parent[k] in done):
+                    order.append(k)
+                    done.add(k)
+        ancestor_or_self = np.zeros((n, n), dtype=np.bool_)
+        for k in range(n):
+            j = k
+            while j >= 0:
+                ancestor_or_self[j, k] = True
+                j = parent[j]
+        self._kin = (np.array(order, dtype=np.int64), parent, location, axis, revolute)
+        self._revolute = revolute
+        self._ancestor_or_self = ancestor_or_self
 
-        def chain(body):  # body and its ancestors (Drake bodies)
-            out = []
-            while body.index() != world:
-                out.append(body.index())
-                body = plant.GetJointByName(self._parent_joint_name[body.index()]).parent_body()
-            return out
+        def on_path(body_name):
+            return ancestor_or_self[:, stacks[body_name][-1]].copy()
 
-        self._parent_joint_name = {}
-        for ji in plant.GetJointIndices():
-            joint = plant.get_joint(ji)
-            self._parent_joint_name[joint.child_body().index()] = joint.name()
-        chains = [set(chain(b)) for b in self._joint_bodies]
-        self._ancestor_or_self = np.array(
-            [[self._joint_bodies[j].index() in chains[k] for k in range(self.n)] for j in range(self.n)]
-        )
+        def last_joint(name):
+            return stacks[name][-1]
+
         r = self.cables
-        group_chains = [set(chain(b)) for b in r.group_bodies]
-        self._group_on_path = np.array(
-            [[self._joint_bodies[k].index() in g for k in range(self.n)] for g in group_chains]
-        ).reshape(len(group_chains), self.n)
+        group_names = [b.name() for b in r.group_bodies]
+        self._group_joint = np.array([last_joint(g) for g in group_names], dtype=np.int64)
+        self._group_on_path = np.array([on_path(g) for g in group_names]).reshape(len(group_names), n)
+        op = spec.operational_space
+        self._op_joint = last_joint(op.body)
+        self._op_on_path = on_path(op.body)
+        self._segment_joint = np.array([last_joint(b) for b in self.link_segment_bodies], dtype=np.int64)
         codes = {"world": WORLD_POINT, "body": BODY_POINT, "pulley": PULLEY_POINT}
         self._point_kind = np.array([codes[k] for k in r.point_kind], dtype=np.int64)
         self._point_group = np.array(r._point_group, dtype=np.int64)
-        _, F, axis, radius = r.pulley_parameters()
+        _, F, pulley_axis, radius = r.pulley_parameters()
         self._pulley_next = np.full(r.n_points, -1, dtype=np.int64)
         self._slot_F = np.zeros((r.n_points, 3))
         self._slot_axis = np.zeros((r.n_points, 3))
         self._slot_R = np.zeros(r.n_points)
         for k, slot in enumerate(r._pulley_slot):
             self._pulley_next[slot] = r._pulley_next[k]
-            self._slot_F[slot], self._slot_axis[slot], self._slot_R[slot] = F[k], axis[k], radius[k]
-        self._axes_buffer = np.zeros((self.n, 3))
+            self._slot_F[slot], self._slot_axis[slot], self._slot_R[slot] = F[k], pulley_axis[k], radius[k]
+
+    def joint_kinematics(self, q: np.ndarray):
+        """(R, p, a, o) of every joint's child body at q (model order), see
+        :func:`drake_cable.model.kinematics.joint_kinematics`."""
+        order, parent, location, axis, revolute = self._kin
+        return joint_kinematics(np.asarray(q, dtype=float), order, parent, location, axis, revolute)
+
+    def group_poses(self, q: np.ndarray) -> np.ndarray:
+        """(G, 3, 4) world poses of the bodies carrying cable attachments at q (model order)."""
+        R, p, _, _ = self.joint_kinematics(q)
+        return body_poses(R, p, self._group_joint)
 
     def _set_q(self, q) -> None:
         self.set_state(q)

@@ -45,6 +45,10 @@ class CableActuation(LeafSystem):
         self._plant = robot.plant
         self._ctx = self._plant.CreateDefaultContext()
         self._routing = robot.cables
+        # Compiled kinematics of the robot's joint tree (model order) for the cable geometry.
+        self._kinematics = robot._kin
+        self._group_joint = robot._group_joint
+        self._q_index = None if robot.info.identity else robot.info.q_index
         self._forces = []  # one force per body carrying attachments, updated in place
         for body in robot.cables.group_bodies:
             esf = ExternallyAppliedSpatialForce()
@@ -83,9 +87,10 @@ class CableActuation(LeafSystem):
             output.set_value([])
             return
         f = self._actuation.Eval(context)[: self._m]  # the kernel drops f <= 0 and NaN
-        x = self._state.Eval(context)
-        self._plant.SetPositions(self._ctx, x[: self._nq])
-        wrenches = self._routing.body_wrenches(self._ctx, f)
+        q = self._state.Eval(context)[: self._nq]
+        if self._q_index is not None:
+            q = q[self._q_index]
+        wrenches = self._routing.wrenches_at(q, self._kinematics, self._group_joint, f)
         forces = self._forces
         for esf, w in zip(forces, wrenches):
             esf.F_Bq_W = SpatialForce(w[:3], w[3:])

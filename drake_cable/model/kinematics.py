@@ -1,0 +1,166 @@
+"""Compiled forward kinematics of a cable robot's joint tree (numba), for the hot paths.
+
+Every joint of a model is a stack of single-DoF revolute/prismatic joints whose frames are
+aligned with their parent body's frame (model files give joint locations, never rotations), so
+with R_p, p_p the pose of the parent body, joint k's child body has
+
+    R_k = R_p · Rot(axis_k, q_k)            (revolute)   or R_p              (prismatic)
+    p_k = p_p + R_p · (location_k + axis_k q_k·[prismatic])
+
+and its world axis a_k = R_p axis_k and joint point o_k = p_p + R_p location_k. A point P fixed
+in body b has the translational Jacobian columns J_k = a_k × (P − o_k) (revolute) or a_k
+(prismatic) for the joints on b's path to the world, and the bias acceleration
+
+    J̇q̇ = Σ_{revolute j on the path} q̇_j a_j × (q̇_j J_j + 2 Σ_{k below j} q̇_k J_k),
+
+the angular bias Σ_{revolute j ≺ revolute k} q̇_j q̇_k a_j × a_k. These replace several Drake
+calls per tick; tests check them against the MultibodyPlant to 1e-12.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _axis_rotation(axis, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    x, y, z = axis[0], axis[1], axis[2]
+    C = 1.0 - c
+    R = np.empty((3, 3))
+    R[0, 0] = c + x * x * C
+    R[0, 1] = x * y * C - z * s
+    R[0, 2] = x * z * C + y * s
+    R[1, 0] = y * x * C + z * s
+    R[1, 1] = c + y * y * C
+    R[1, 2] = y * z * C - x * s
+    R[2, 0] = z * x * C - y * s
+    R[2, 1] = z * y * C + x * s
+    R[2, 2] = c + z * z * C
+    return R
+
+
+@njit(cache=True)
+def joint_kinematics(q, order, parent, location, axis, revolute):
+    """Per joint (model order): child-body rotations R (n, 3, 3) and positions p (n, 3), world
+    axes a (n, 3) and joint points o (n, 3). ``order`` lists joints parents-first; ``parent``
+    is the joint carrying each joint's parent body (−1: the world)."""
+    n = q.shape[0]
+    R = np.empty((n, 3, 3))
+    p = np.empty((n, 3))
+    a = np.empty((n, 3))
+    o = np.empty((n, 3))
+    eye = np.eye(3)
+    zero = np.zeros(3)
+    for idx in range(n):
+        k = order[idx]
+        j = parent[k]
+        Rp = eye if j < 0 else R[j]
+        pp = zero if j < 0 else p[j]
+        a[k] = Rp @ axis[k]
+        o[k] = pp + Rp @ location[k]
+        if revolute[k]:
+            R[k] = Rp @ _axis_rotation(axis[k], q[k])
+            p[k] = o[k]
+        else:
+            R[k] = Rp
+            p[k] = o[k] + a[k] * q[k]
+    return R, p, a, o
+
+
+@njit(cache=True)
+def point_jacobian(P, a, o, revolute, on_path):
+    """(3, n) translational Jacobian of the world point P fixed in a body whose path holds
+    ``on_path`` (n,) (see the module docstring)."""
+    n = a.shape[0]
+    J = np.zeros((3, n))
+    for k in range(n):
+        if not on_path[k]:
+            continue
+        if revolute[k]:
+            r0, r1, r2 = P[0] - o[k, 0], P[1] - o[k, 1], P[2] - o[k, 2]
+            J[0, k] = a[k, 1] * r2 - a[k, 2] * r1
+            J[1, k] = a[k, 2] * r0 - a[k, 0] * r2
+            J[2, k] = a[k, 0] * r1 - a[k, 1] * r0
+        else:
+            J[0, k], J[1, k], J[2, k] = a[k, 0], a[k, 1], a[k, 2]
+    return J
+
+
+@njit(cache=True)
+def point_bias(J, v, a, revolute, on_path, ancestor_or_self):
+    """(3,) J̇q̇ of the point whose Jacobian is J (see the module docstring)."""
+    n = v.shape[0]
+    out = np.zeros(3)
+    for j in range(n):
+        if not (on_path[j] and revolute[j]) or v[j] == 0.0:
+            continue
+        w0 = v[j] * J[0, j]
+        w1 = v[j] * J[1, j]
+        w2 = v[j] * J[2, j]
+        for k in range(n):
+            if k != j and on_path[k] and ancestor_or_self[j, k]:
+                w0 += 2.0 * v[k] * J[0, k]
+                w1 += 2.0 * v[k] * J[1, k]
+                w2 += 2.0 * v[k] * J[2, k]
+        out[0] += v[j] * (a[j, 1] * w2 - a[j, 2] * w1)
+        out[1] += v[j] * (a[j, 2] * w0 - a[j, 0] * w2)
+        out[2] += v[j] * (a[j, 0] * w1 - a[j, 1] * w0)
+    return out
+
+
+@njit(cache=True)
+def angular_jacobian_and_bias(v, a, revolute, on_path, ancestor_or_self):
+    """(3, n) angular Jacobian (world angular velocity) of a body and its (3,) bias ω̇."""
+    n = v.shape[0]
+    Jw = np.zeros((3, n))
+    bias = np.zeros(3)
+    for k in range(n):
+        if on_path[k] and revolute[k]:
+            Jw[0, k], Jw[1, k], Jw[2, k] = a[k, 0], a[k, 1], a[k, 2]
+    for j in range(n):
+        if not (on_path[j] and revolute[j]) or v[j] == 0.0:
+            continue
+        for k in range(n):
+            if k != j and on_path[k] and revolute[k] and ancestor_or_self[j, k]:
+                s = v[j] * v[k]
+                bias[0] += s * (a[j, 1] * a[k, 2] - a[j, 2] * a[k, 1])
+                bias[1] += s * (a[j, 2] * a[k, 0] - a[j, 0] * a[k, 2])
+                bias[2] += s * (a[j, 0] * a[k, 1] - a[j, 1] * a[k, 0])
+    return Jw, bias
+
+
+@njit(cache=True)
+def body_poses(R, p, body_joint):
+    """(k, 3, 4) world poses [R | p] of the bodies whose last stack joints are ``body_joint``."""
+    X = np.empty((body_joint.shape[0], 3, 4))
+    for i in range(body_joint.shape[0]):
+        j = body_joint[i]
+        X[i, :, :3] = R[j]
+        X[i, :, 3] = p[j]
+    return X
+
+
+@njit(cache=True)
+def cable_point_jacobians(P, point_group, group_on_path, a, o, revolute):
+    """(N, 3, n) Jacobians of the attachment points (zero for world and pulley points)."""
+    N = P.shape[0]
+    n = a.shape[0]
+    Jp = np.zeros((N, 3, n))
+    for i in range(N):
+        g = point_group[i]
+        if g >= 0:
+            Jp[i] = point_jacobian(P[i], a, o, revolute, group_on_path[g])
+    return Jp
+
+
+@njit(cache=True)
+def segment_points(R, p, body_joint, local_segments):
+    """(k, 2, 3) world end points of body-fixed segments (k bodies)."""
+    out = np.empty((body_joint.shape[0], 2, 3))
+    for i in range(body_joint.shape[0]):
+        j = body_joint[i]
+        for e in range(2):
+            out[i, e] = R[j] @ local_segments[i, e] + p[j]
+    return out
