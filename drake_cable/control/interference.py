@@ -91,7 +91,6 @@ class InterferenceAvoidance:
         self.n_pairs = len(cable_seg) + len(self._pair_a)
         if self.n_pairs == 0:
             raise ValueError("interference: enabled but no cable_bodies or body_pairs configured")
-        self._segments_B = {b.name: b.segment for b in robot.spec.bodies if b.segment is not None}
         self._link_names = names
         self._routing = robot.cables
 
@@ -110,9 +109,8 @@ class InterferenceAvoidance:
         second = np.concatenate([link_segments[self._cable_link], link_segments[self._pair_b]])
         return segment_distances(first[:, 0], first[:, 1], second[:, 0], second[:, 1])
 
-    def _link_jacobians(self, link: int) -> np.ndarray:
-        name = self._link_names[link]
-        return self.robot.body_point_jacobian(name, self._segments_B[name])
+    def _link_jacobians(self, terms, link: int) -> np.ndarray:
+        return self.robot.segment_jacobians(terms, link)
 
     def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
         nc = len(self._cable_seg)
@@ -124,13 +122,13 @@ class InterferenceAvoidance:
             J0 = self._routing.point_jacobian(i0, terms.cable_points, Jp)
             J1 = self._routing.point_jacobian(i1, terms.cable_points, Jp)
             Q = terms.link_segments[self._cable_link[index]]
-            JQ = self._link_jacobians(self._cable_link[index])
+            JQ = self._link_jacobians(terms, self._cable_link[index])
         else:
             i = index - nc
             P = terms.link_segments[self._pair_a[i]]
-            J0, J1 = self._link_jacobians(self._pair_a[i])
+            J0, J1 = self._link_jacobians(terms, self._pair_a[i])
             Q = terms.link_segments[self._pair_b[i]]
-            JQ = self._link_jacobians(self._pair_b[i])
+            JQ = self._link_jacobians(terms, self._pair_b[i])
         p = P[0] + s * (P[1] - P[0])
         q = Q[0] + t * (Q[1] - Q[0])
         d = p - q

@@ -143,9 +143,12 @@ class ManipulabilityAvoidance:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
         hard row is active (else zeros)."""
         s = self.settings
-        K = self.value(terms.L)
+        hard_possible = s.hard_limit is not None
+        if need_gradient or hard_possible:
+            K, grad = self.value_and_gradient(terms)
+        else:
+            K, grad = self.value(terms.L), np.zeros(self.robot.n)
         hard = hard_row_active(K, s.hard_limit, s.hard_band)
-        grad = self.value_and_gradient(terms)[1] if (need_gradient or hard) else np.zeros(self.robot.n)
         return AvoidanceResult(
             name=self.name,
             h=K,

@@ -64,7 +64,7 @@ def pulley_exit_points(
 
 @njit(cache=True)
 def _pulley_exit_point(F, a, R, B):
-    """Scalar kernel of :func:`pulley_exit_points` for one pulley: (A (3,), arc)."""
+    """Scalar kernel of :func:`pulley_exit_points` for one pulley: (A_x, A_y, A_z, arc)."""
     d0, d1, d2 = B[0] - F[0], B[1] - F[1], B[2] - F[2]
     s = d0 * a[0] + d1 * a[1] + d2 * a[2]
     p0, p1, p2 = d0 - s * a[0], d1 - s * a[1], d2 - s * a[2]
@@ -72,17 +72,13 @@ def _pulley_exit_point(F, a, R, B):
     xb = R - r_perp
     dist = math.sqrt(xb * xb + s * s)
     if r_perp == 0.0 or dist <= R:
-        return np.full(3, np.nan), np.nan
+        return np.nan, np.nan, np.nan, np.nan
     theta = math.atan2(s, xb) - math.acos(R / dist)
     if theta < 0.0:
         theta += 2.0 * math.pi
     c1 = R * (1.0 - math.cos(theta)) / r_perp
     c2 = R * math.sin(theta)
-    A = np.empty(3)
-    A[0] = F[0] + c1 * p0 + c2 * a[0]
-    A[1] = F[1] + c1 * p1 + c2 * a[1]
-    A[2] = F[2] + c1 * p2 + c2 * a[2]
-    return A, R * theta
+    return F[0] + c1 * p0 + c2 * a[0], F[1] + c1 * p1 + c2 * a[1], F[2] + c1 * p2 + c2 * a[2], R * theta
 
 
 @njit(cache=True)
@@ -95,10 +91,11 @@ def pulley_exit_jacobian(F, a, R, B):
         Bm = B.copy()
         Bp[k] += h
         Bm[k] -= h
-        Ap, _ = _pulley_exit_point(F, a, R, Bp)
-        Am, _ = _pulley_exit_point(F, a, R, Bm)
-        for r in range(3):
-            J[r, k] = (Ap[r] - Am[r]) / (2.0 * h)
+        p0, p1, p2, _ = _pulley_exit_point(F, a, R, Bp)
+        m0, m1, m2, _ = _pulley_exit_point(F, a, R, Bm)
+        J[0, k] = (p0 - m0) / (2.0 * h)
+        J[1, k] = (p1 - m1) / (2.0 * h)
+        J[2, k] = (p2 - m2) / (2.0 * h)
     return J
 
 
@@ -136,8 +133,9 @@ def _cable_geometry(
                 )
     lengths = np.zeros(m)
     for k in range(pulley_slot.shape[0]):
-        A, arc = _pulley_exit_point(pulley_F[k], pulley_axis[k], pulley_R[k], P[pulley_next[k]])
-        P[pulley_slot[k], :] = A
+        A0, A1, A2, arc = _pulley_exit_point(pulley_F[k], pulley_axis[k], pulley_R[k], P[pulley_next[k]])
+        slot = pulley_slot[k]
+        P[slot, 0], P[slot, 1], P[slot, 2] = A0, A1, A2
         lengths[pulley_cable[k]] += arc
     S = seg_start.shape[0]
     u = np.empty((S, 3))
@@ -310,8 +308,6 @@ class CableRouting:
         self.segment_start_index = np.array(starts)
         self.segment_end_index = np.array(ends)
         self.segment_cable = np.array(seg_cable)
-        self._single_segment = bool(np.array_equal(self.segment_cable, np.arange(self.m)))
-        self._starts_fixed = all(owner[i] == WORLD for i in starts)
         self._pulley_slot = np.array(pulley_slot, dtype=np.int64)
         self._pulley_next = np.array(pulley_next, dtype=np.int64)
         self._pulley_F = np.array(pulley_F, dtype=float).reshape(-1, 3)
@@ -370,39 +366,30 @@ class CableRouting:
             self.m,
         )
 
+    def _point_jacobians(self, context, out: np.ndarray) -> np.ndarray:
+        """Fill ``out`` (N, 3, nv) with the body points' Jacobians (other rows untouched)."""
+        for body, idx, P_B in zip(self.group_bodies, self.group_points, self._group_P_B):
+            J = self.plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, body.body_frame(), P_B, self._world, self._world
+            )
+            out[idx] = J.reshape(len(idx), 3, self.nv)
+        return out
+
     def evaluate(self, context, jacobian: bool = True) -> CableState:
         """Cable kinematics at the configuration in the plant ``context``."""
         P, u, _, lengths = self._geometry(self.group_poses(context))
-        L = None
-        Jp = None
+        L = Jp = None
         if jacobian:
-            Jp = np.zeros((self.n_points, 3, self.nv))
-            for body, idx, P_B in zip(self.group_bodies, self.group_points, self._group_P_B):
-                J = self.plant.CalcJacobianTranslationalVelocity(
-                    context, JacobianWrtVariable.kV, body.body_frame(), P_B, self._world, self._world
-                )
-                Jp[idx] = J.reshape(len(idx), 3, self.nv)
-            if self._starts_fixed:
-                Jd = Jp[self.segment_end_index]
-            else:
-                Jd = Jp[self.segment_end_index] - Jp[self.segment_start_index]
-            rows = np.einsum("sk,skv->sv", u, Jd)
-            if self._single_segment:
-                L = rows
-            else:
-                L = np.zeros((self.m, self.nv))
-                np.add.at(L, self.segment_cable, rows)
+            Jp = self._point_jacobians(context, np.zeros((self.n_points, 3, self.nv)))
+            L = self._rows(u, Jp)
         return CableState(P, P[self.segment_start_index], P[self.segment_end_index], u, lengths, L, Jp)
 
     def jacobian(self, context) -> np.ndarray:
         """(m, nv) cable Jacobian L alone (Drake velocity order), with the least overhead."""
         _, u, _, _ = self._geometry(self.group_poses(context))
-        Jp = self._jacobian_buffer
-        for body, idx, P_B in zip(self.group_bodies, self.group_points, self._group_P_B):
-            J = self.plant.CalcJacobianTranslationalVelocity(
-                context, JacobianWrtVariable.kV, body.body_frame(), P_B, self._world, self._world
-            )
-            Jp[idx] = J.reshape(len(idx), 3, self.nv)
+        return self._rows(u, self._point_jacobians(context, self._jacobian_buffer))
+
+    def _rows(self, u: np.ndarray, Jp: np.ndarray) -> np.ndarray:
         return cable_jacobian_rows(
             u, Jp, self.segment_start_index, self.segment_end_index, self.segment_cable, self.m
         )

@@ -24,48 +24,54 @@ from numba import njit
 
 
 @njit(cache=True)
-def _axis_rotation(axis, angle):
-    c, s = np.cos(angle), np.sin(angle)
-    x, y, z = axis[0], axis[1], axis[2]
-    C = 1.0 - c
-    R = np.empty((3, 3))
-    R[0, 0] = c + x * x * C
-    R[0, 1] = x * y * C - z * s
-    R[0, 2] = x * z * C + y * s
-    R[1, 0] = y * x * C + z * s
-    R[1, 1] = c + y * y * C
-    R[1, 2] = y * z * C - x * s
-    R[2, 0] = z * x * C - y * s
-    R[2, 1] = z * y * C + x * s
-    R[2, 2] = c + z * z * C
-    return R
-
-
-@njit(cache=True)
 def joint_kinematics(q, order, parent, location, axis, revolute):
     """Per joint (model order): child-body rotations R (n, 3, 3) and positions p (n, 3), world
     axes a (n, 3) and joint points o (n, 3). ``order`` lists joints parents-first; ``parent``
-    is the joint carrying each joint's parent body (−1: the world)."""
+    is the joint carrying each joint's parent body (−1: the world). Written with scalar loops
+    (no temporaries): it runs at every integrator stage."""
     n = q.shape[0]
     R = np.empty((n, 3, 3))
     p = np.empty((n, 3))
     a = np.empty((n, 3))
     o = np.empty((n, 3))
-    eye = np.eye(3)
-    zero = np.zeros(3)
+    Rp = np.empty((3, 3))
+    pp = np.empty(3)
     for idx in range(n):
         k = order[idx]
         j = parent[k]
-        Rp = eye if j < 0 else R[j]
-        pp = zero if j < 0 else p[j]
-        a[k] = Rp @ axis[k]
-        o[k] = pp + Rp @ location[k]
-        if revolute[k]:
-            R[k] = Rp @ _axis_rotation(axis[k], q[k])
-            p[k] = o[k]
+        if j < 0:
+            for r in range(3):
+                pp[r] = 0.0
+                for c in range(3):
+                    Rp[r, c] = 1.0 if r == c else 0.0
         else:
-            R[k] = Rp
-            p[k] = o[k] + a[k] * q[k]
+            for r in range(3):
+                pp[r] = p[j, r]
+                for c in range(3):
+                    Rp[r, c] = R[j, r, c]
+        for r in range(3):
+            a[k, r] = Rp[r, 0] * axis[k, 0] + Rp[r, 1] * axis[k, 1] + Rp[r, 2] * axis[k, 2]
+            o[k, r] = (
+                pp[r] + Rp[r, 0] * location[k, 0] + Rp[r, 1] * location[k, 1] + Rp[r, 2] * location[k, 2]
+            )
+        if revolute[k]:
+            # R_k = Rp · Rot(axis, q) = Rot_W(a, q) · Rp (Rodrigues about the world axis a)
+            cq, sq = np.cos(q[k]), np.sin(q[k])
+            x, y, z = a[k, 0], a[k, 1], a[k, 2]
+            C = 1.0 - cq
+            m00, m01, m02 = cq + x * x * C, x * y * C - z * sq, x * z * C + y * sq
+            m10, m11, m12 = y * x * C + z * sq, cq + y * y * C, y * z * C - x * sq
+            m20, m21, m22 = z * x * C - y * sq, z * y * C + x * sq, cq + z * z * C
+            for c in range(3):
+                R[k, 0, c] = m00 * Rp[0, c] + m01 * Rp[1, c] + m02 * Rp[2, c]
+                R[k, 1, c] = m10 * Rp[0, c] + m11 * Rp[1, c] + m12 * Rp[2, c]
+                R[k, 2, c] = m20 * Rp[0, c] + m21 * Rp[1, c] + m22 * Rp[2, c]
+                p[k, c] = o[k, c]
+        else:
+            for r in range(3):
+                for c in range(3):
+                    R[k, r, c] = Rp[r, c]
+                p[k, r] = o[k, r] + a[k, r] * q[k]
     return R, p, a, o
 
 

@@ -60,7 +60,7 @@ class TickTerms:
         cable_point_jacobians: (N, 3, n) translational Jacobians of the attachment points
             (zero for world and pulley points).
         link_segments: (k, 2, 3) world end points of the configured body segments.
-        joint_axes: (n, 3) world axes of the joints.
+        joint_axes: (n, 3) world axes of the joints. joint_points: (n, 3) their world points.
     """
 
     q: np.ndarray
@@ -81,6 +81,7 @@ class TickTerms:
     cable_point_jacobians: np.ndarray
     link_segments: np.ndarray
     joint_axes: np.ndarray
+    joint_points: np.ndarray
 
 
 _ORIGIN = np.zeros(3)
@@ -343,6 +344,18 @@ class CableRobot:
         self._set_q(q)
         return self._link_segments()
 
+    def segment_jacobians(self, terms: TickTerms, index: int) -> np.ndarray:
+        """(2, 3, n) Jacobians of the end points of link segment ``index`` (of
+        ``link_segment_bodies``) at the tick's state, from the compiled kinematics."""
+        on_path = self._ancestor_or_self[:, self._segment_joint[index]]
+        seg = terms.link_segments[index]
+        return np.stack(
+            [
+                point_jacobian(seg[e], terms.joint_axes, terms.joint_points, self._revolute, on_path)
+                for e in (0, 1)
+            ]
+        )
+
     def body_point_jacobian(self, body: str, points_B: np.ndarray) -> np.ndarray:
         """(k, 3, n) translational Jacobians of points (k, 3) fixed in ``body``, at the state
         last set (call after a query at the q of interest)."""
@@ -412,6 +425,7 @@ class CableRobot:
             cable_point_jacobians=Jp,
             link_segments=segments,
             joint_axes=a,
+            joint_points=o,
         )
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
