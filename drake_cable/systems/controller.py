@@ -65,10 +65,12 @@ class ReactiveController(LeafSystem):
         return context.get_numeric_parameter(self._theta_index).CopyToVector()
 
     def _update(self, context, discrete_state) -> None:
-        x = self._state.Eval(context)
+        # Owned, writeable copies: the compiled kernels then always see the same array types
+        # as in the warm-up tick (a read-only parameter view would be another specialisation).
+        x = np.array(self._state.Eval(context))
         n = self._n
-        theta = context.get_numeric_parameter(self._theta_index).get_value()
-        result = self.law.step(x[:n], x[n:], self._reference.Eval(context), theta)
+        theta = np.array(context.get_numeric_parameter(self._theta_index).get_value())
+        result = self.law.step(x[:n], x[n:], np.array(self._reference.Eval(context)), theta)
         if result.status == OK:
             discrete_state.get_mutable_vector(self._a).SetFromVector(result.a)
         discrete_state.get_mutable_vector(self._diag).SetFromVector(result.diagnostics)
