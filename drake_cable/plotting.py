@@ -10,13 +10,22 @@ from drake_cable.control.reactive import DIAG
 from drake_cable.metrics import axis_names
 
 
-def _pyplot():
-    import matplotlib
+def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, squeeze=True):
+    """(figure, axes) on the Agg canvas, without pyplot: the caller's (e.g. a notebook's)
+    matplotlib backend and pyplot state are left alone."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, cols, sharex=sharex, squeeze=squeeze)
 
-    return plt
+
+def save_figure(fig, path: Path) -> Path:
+    """Lay out and write a figure as PNG."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
 
 
 def _failure_line(ax, summary):
@@ -27,7 +36,6 @@ def _failure_line(ax, summary):
 def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     """Write tracking.png, joints.png, actuation.png, manipulability.png and, when the
     interference avoidance is on, interference.png. Returns the paths written."""
-    plt = _pyplot()
     out = Path(out_dir)
     tr = result.trace
     t = tr["t"]
@@ -37,7 +45,7 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
 
     names = axis_names(robot)
     r = robot.r
-    fig, axes = plt.subplots(r + 1, 1, figsize=(8, 1.6 * (r + 1)), sharex=True)
+    fig, axes = new_figure(r + 1, 1, figsize=(8, 1.6 * (r + 1)), sharex=True)
     for i in range(r):
         ax = axes[i]
         ax.plot(t, tr["x_d"][:, i], "k--", lw=1, label="reference")
@@ -50,9 +58,9 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     axes[-1].set_ylabel("‖e‖ [mm]")
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"{title}: operational-space tracking")
-    written.append(_save(fig, out / "tracking.png", plt))
+    written.append(save_figure(fig, out / "tracking.png"))
 
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig, ax = new_figure(figsize=(8, 3.5))
     for j in range(robot.n):
         ax.plot(t, tr["q"][:, j], lw=1, label=f"q{j + 1}")
     ax.set_xlabel("t [s]")
@@ -60,10 +68,10 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     ax.legend(ncol=min(robot.n, 6), fontsize=7)
     ax.set_title(f"{title}: joint motion")
     _failure_line(ax, summary)
-    written.append(_save(fig, out / "joints.png", plt))
+    written.append(save_figure(fig, out / "joints.png"))
 
     rows = 2 if robot.p else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(8, 3 * rows), sharex=True, squeeze=False)
+    fig, axes = new_figure(rows, 1, figsize=(8, 3 * rows), sharex=True, squeeze=False)
     a_min, a_max = robot.actuation_bounds()
     ax = axes[0, 0]
     for i in range(robot.m):
@@ -81,22 +89,22 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
         ax.set_ylabel("effort τ [N or N·m]")
         ax.legend(ncol=4, fontsize=7)
     axes[-1, 0].set_xlabel("t [s]")
-    written.append(_save(fig, out / "actuation.png", plt))
+    written.append(save_figure(fig, out / "actuation.png"))
 
     K = tr["diagnostics"][:, DIAG["manipulability"]]
     if np.any(np.isfinite(K)):
-        fig, ax = plt.subplots(figsize=(8, 3))
+        fig, ax = new_figure(figsize=(8, 3))
         ax.plot(t, K, lw=1.2)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("K(q)")
         ax.set_title(f"{title}: unilateral dexterity")
         _failure_line(ax, summary)
-        written.append(_save(fig, out / "manipulability.png", plt))
+        written.append(save_figure(fig, out / "manipulability.png"))
 
     delta = tr["diagnostics"][:, DIAG["delta_min"]]
     if scenario is not None and scenario.controller.interference.enabled and np.any(np.isfinite(delta)):
         cfg = scenario.controller.interference
-        fig, ax = plt.subplots(figsize=(8, 3))
+        fig, ax = new_figure(figsize=(8, 3))
         ax.plot(t, delta, lw=1.2, label="δ_min")
         ax.axhline(cfg.buffer, color="gray", ls="--", lw=1, label=f"buffer {cfg.buffer:g} m")
         ax.axhline(cfg.hard_limit, color="k", lw=1, label=f"hard limit {cfg.hard_limit:g} m")
@@ -105,12 +113,5 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
         ax.set_ylabel("δ_min [m]")
         ax.legend(fontsize=8)
         ax.set_title(f"{title}: closest cable-link distance")
-        written.append(_save(fig, out / "interference.png", plt))
+        written.append(save_figure(fig, out / "interference.png"))
     return written
-
-
-def _save(fig, path: Path, plt) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path

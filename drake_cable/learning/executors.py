@@ -19,15 +19,31 @@ from drake_cable.learning.rollout import RolloutWorker
 EXECUTORS = ("serial", "process", "dask")
 
 _WORKER: RolloutWorker | None = None
+_WORKER_ERROR: str | None = None
 
 
 def _init_process_worker(scenario) -> None:
-    global _WORKER
+    # Never raise here: a pool whose initializer raises respawns workers forever. The error is
+    # kept and every rollout of this worker then reports it as a failed rollout.
+    global _WORKER, _WORKER_ERROR
     os.environ.setdefault("LCM_DEFAULT_URL", "memq://")
-    _WORKER = RolloutWorker(scenario)
+    try:
+        _WORKER = RolloutWorker(scenario)
+    except Exception as exc:  # noqa: BLE001
+        _WORKER_ERROR = f"worker start-up failed: {type(exc).__name__}: {exc}"
 
 
 def _run_in_process_worker(theta) -> dict:
+    if _WORKER is None:
+        return {
+            "theta": list(theta),
+            "success": False,
+            "failure_reason": _WORKER_ERROR,
+            "failure_time": None,
+            "parts": {"E": float("nan"), "C": float("nan"), "D": float("nan")},
+            "wall_time_s": 0.0,
+            "summary": {},
+        }
     return _WORKER.run(theta)
 
 

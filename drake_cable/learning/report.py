@@ -88,6 +88,7 @@ def write_outputs(
         "P_reduction": _finite(1.0 - P_best / P0) if P0 and math.isfinite(P0) else None,
         "P_per_iteration": [_finite(it["best_P"]) for it in main_iters],
         "evaluations_per_iteration": [it["evaluations"] for it in main_iters],
+        "theta_per_iteration": [it["best_theta"] for it in main_iters],
         "total_rollouts": total,
         "failed_rollouts": sum(1 for r in state["records"] if not r["success"]),
         "wall_time_s": state["wall_time_s"],
@@ -111,13 +112,10 @@ def write_outputs(
 
 
 def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from drake_cable.plotting import new_figure, save_figure
 
     main = [r for r in state["records"] if r["phase"] == "main"]
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, ax = new_figure(figsize=(7, 3.5))
     its = [r["iteration"] for r in main]
     Ps = [r["P"] if math.isfinite(r["P"]) else np.nan for r in main]
     ax.plot(its, Ps, ".", color="0.6", ms=3, label="rollouts")
@@ -126,9 +124,9 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
     ax.set_ylabel("P(θ)")
     ax.set_title(f"{scenario.name}: trajectory performance")
     ax.legend()
-    _save(fig, out / "P_over_iterations.png", plt)
+    save_figure(fig, out / "P_over_iterations.png")
 
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, ax = new_figure(figsize=(7, 3.5))
     thetas = np.array([it["best_theta"] for it in main_iters])
     n = robot.n
     labels = [f"d{i + 1}" for i in range(n)] + ["ln α", "ln β"]
@@ -138,11 +136,11 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
     ax.set_ylabel("θ (best so far)")
     ax.legend(ncol=4, fontsize=7)
     ax.set_title(f"{scenario.name}: θ components")
-    _save(fig, out / "theta_over_iterations.png", plt)
+    save_figure(fig, out / "theta_over_iterations.png")
 
     interference = scenario.controller.interference.enabled
     rows = 2 if interference else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(7, 3 * rows), squeeze=False)
+    fig, axes = new_figure(rows, 1, figsize=(7, 3 * rows), squeeze=False)
     for name, style in (("theta0", "--"), ("best", "-")):
         tr = replays[name]["trace"]
         e = tr["e"][:, :3] if robot.r == 6 else tr["e"]
@@ -166,9 +164,9 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
         axes[1, 0].set_ylabel("δ_min [m]")
         axes[1, 0].legend()
     axes[-1, 0].set_xlabel("t [s]")
-    _save(fig, out / "tracking_before_after.png", plt)
+    save_figure(fig, out / "tracking_before_after.png")
 
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, ax = new_figure(figsize=(7, 3.5))
     for name, style in (("theta0", "--"), ("best", "-")):
         tr = replays[name]["trace"]
         ax.plot(
@@ -181,10 +179,4 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
     ax.set_ylabel("‖f‖ [N]")
     ax.legend()
     ax.set_title(f"{scenario.name}: cable force norm before and after ILC")
-    _save(fig, out / "cable_forces_before_after.png", plt)
-
-
-def _save(fig, path, plt) -> None:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "cable_forces_before_after.png")
