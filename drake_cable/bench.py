@@ -127,7 +127,9 @@ def bench_controller(repeats: int = 1, duration: float | None = None) -> list[di
     return rows
 
 
-def bench_ilc(scenario_name: str = "spiderarm_rose_ilc", rollouts: int = 8, workers=(1, 2), duration=None) -> list[dict]:
+def bench_ilc(
+    scenario_name: str = "spiderarm_rose_ilc", rollouts: int = 8, workers=(1, 2), duration=None
+) -> list[dict]:
     """Rollouts per second of the ILC executors on the same θs (the first pattern-search poll
     points), measured in one run: the serial executor and a process pool per worker count.
     Diagram building and worker start-up are excluded (they happen once per ILC run)."""

@@ -47,6 +47,13 @@ def _cmd_bench(args) -> int:
         rows = bench.bench_model(repeats=repeats)
         print(bench.format_table(rows, f"model terms per control tick ({repeats} calls, random states)"))
         return 0
+    if args.what == "ilc":
+        rollouts = args.repeats or 8
+        rows = bench.bench_ilc(
+            "spiderarm_rose_ilc", rollouts=rollouts, workers=(1, 2), duration=args.duration
+        )
+        print(bench.format_table(rows, f"ILC rollouts of spiderarm_rose_ilc, the same {rollouts} thetas", ""))
+        return 0
     if args.what == "controller":
         repeats = args.repeats or 1
         rows = bench.bench_controller(repeats=repeats, duration=args.duration)
@@ -79,7 +86,22 @@ def _print_summary(summary: dict) -> None:
             print(f"  min K(q): {summary['min_manipulability']:.4g}")
         if summary.get("min_cable_link_distance") is not None:
             print(f"  min cable-link distance: {summary['min_cable_link_distance']:.4g} m")
-    print(f"  wall time {summary['wall_time_s']:.2f} s ({summary['real_time_factor']:.1f}x real time)")
+    lt = summary.get("loop_timing_ms")
+    if lt:  # hardware mode
+
+        def ms(key):
+            return "n/a" if lt.get(key) is None else f"{lt[key]:.2f}"
+
+        print(
+            f"  loop [ms]: tick p50 {ms('tick_p50')} p99 {ms('tick_p99')}, step p50 {ms('step_p50')}, "
+            f"period jitter p99 {ms('period_jitter_p99')}, latency p50 {ms('latency_p50')} p99 {ms('latency_p99')}"
+        )
+        print(
+            f"  link: {lt['commands_sent']} commands, frames rejected {summary['frames_rejected']}, "
+            f"statuses rejected {summary['statuses_rejected']}, hold commands {summary['hold_commands']}"
+        )
+    rtf = summary.get("real_time_factor")
+    print(f"  wall time {summary['wall_time_s']:.2f} s ({rtf or 0:.1f}x real time)")
 
 
 def _cmd_run(args) -> int:
@@ -93,11 +115,82 @@ def _cmd_run(args) -> int:
         if not args.duration > 0:
             raise DrakeCableError(f"--duration must be positive, got {args.duration}")
         scenario.duration = args.duration
+    if (args.serial_port or args.emulate) and scenario.mode != "hardware":
+        option = "--serial-port" if args.serial_port else "--emulate"
+        raise DrakeCableError(
+            f"{option}: {scenario.name} is a {scenario.mode} scenario; it needs mode: hardware "
+            "(e.g. bmarm_helix_hardware)"
+        )
+    if args.serial_port:
+        scenario.hardware.transport = "serial"
+        scenario.hardware.serial_port = args.serial_port
     out = Path(args.out) if args.out else Path("runs") / scenario.name
-    result = run_scenario(scenario, out_dir=out, progress=not args.no_progress and sys.stderr.isatty())
+    progress = not args.no_progress and sys.stderr.isatty()
+    if args.emulate:
+        from drake_cable.hardware.station import run_with_emulator
+
+        print(f"{scenario.name}: emulated arm in this process over LCM memq://", flush=True)
+        result, _ = run_with_emulator(scenario, out, via="lcm", progress=progress)
+    else:
+        result = run_scenario(scenario, out_dir=out, progress=progress)
     _print_summary(result.summary)
     print(f"  outputs: {out}/ (summary.json, trace.npz, *.png)")
+    if result.summary.get("failure_reason") == "interrupted":
+        return 130
     return 0 if result.success else 1
+
+
+def _cmd_emulate(args) -> int:
+    import signal
+
+    from drake_cable.hardware.emulator import ArmEmulator
+    from drake_cable.hardware.station import open_transport
+    from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
+    from drake_cable.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    hw = scenario.hardware
+    if args.transport == "serial":
+        master, path = open_pty_pair()
+        transport = SerialTransport(FdPort(master, write_timeout=0.002), "arm")
+        banner = f"serial: {path}"
+    else:
+        if hw.lcm_url.startswith("memq"):
+            raise DrakeCableError(
+                f"emulate --transport lcm: {scenario.name}'s hardware.lcm_url is {hw.lcm_url!r}, which only "
+                "works inside one process; set hardware.lcm_url to a network URL (e.g. "
+                "udpm://239.255.76.67:7667?ttl=0), use --transport serial, or run the scenario with "
+                "'drake-cable run SCENARIO --emulate' (in-process emulator)"
+            )
+        transport = open_transport(hw, "arm")
+        banner = f"lcm: {hw.lcm_url} (commands {hw.command_channel}, status {hw.status_channel})"
+    emulator = ArmEmulator.from_scenario(scenario, transport, owns_transport=True)
+    print(banner, flush=True)
+    print(
+        f"emulating {emulator.robot.name} at q = {emulator.q_initial.tolist()}, status at "
+        f"{hw.emulator.status_rate_hz:g} Hz; Ctrl-C or SIGTERM stops",
+        file=sys.stderr,
+        flush=True,
+    )
+    # Both signals stop the emulator, also when SIGINT was ignored at start (a background job).
+    handlers = {
+        sig: signal.signal(sig, lambda *_: emulator.stop()) for sig in (signal.SIGINT, signal.SIGTERM)
+    }
+    try:
+        emulator.serve(duration=args.duration)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+        emulator.close()
+    st = emulator.stats
+    print(
+        f"emulator stopped: {st.statuses_sent} statuses sent, {st.commands_applied} commands applied, "
+        f"{st.commands_rejected} rejected, max stretch {st.max_stretch * 1e3:.2f} mm",
+        file=sys.stderr,
+    )
+    return 0
 
 
 def _cmd_ilc(args) -> int:
@@ -165,7 +258,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
     p.add_argument("--duration", type=float, help="override the run duration [s]")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    link = p.add_mutually_exclusive_group()
+    link.add_argument(
+        "--serial-port", metavar="PATH", help="hardware scenarios: talk to the arm over this serial device"
+    )
+    link.add_argument(
+        "--emulate",
+        action="store_true",
+        help="hardware scenarios: play the arm with the emulator in this process (LCM memq://)",
+    )
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("emulate", help="play the arm of a hardware scenario (serial pty or network LCM)")
+    p.add_argument("scenario", help="scenario file or shipped scenario name (its robot, q_initial, hardware)")
+    p.add_argument(
+        "--transport",
+        choices=["serial", "lcm"],
+        default="serial",
+        help="serial: a new pseudo-terminal (its path is printed first); lcm: the scenario's hardware.lcm_url",
+    )
+    p.add_argument("--duration", type=float, help="stop after this many seconds (default: until stopped)")
+    p.set_defaults(func=_cmd_emulate)
 
     p = sub.add_parser("ilc", help="iterative learning of theta over repeated runs (checkpointed)")
     p.add_argument("scenario", help="scenario file or shipped scenario name (with an ilc section)")
@@ -192,9 +305,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model", "controller"])
-    p.add_argument("--repeats", type=int, help="calls (model, default 2000) or runs (controller, default 1)")
-    p.add_argument("--duration", type=float, help="controller: shorten the runs [s]")
+    p.add_argument("what", choices=["model", "controller", "ilc"])
+    p.add_argument(
+        "--repeats",
+        type=int,
+        help="calls (model, default 2000), runs (controller, default 1) or rollouts (ilc, default 8)",
+    )
+    p.add_argument("--duration", type=float, help="controller, ilc: shorten the runs [s]")
     p.set_defaults(func=_cmd_bench)
     return parser
 
@@ -210,6 +327,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("drake-cable: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `drake-cable describe bmarm | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

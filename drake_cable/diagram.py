@@ -1,6 +1,10 @@
 """Build the diagram of a scenario: trajectory source → reactive controller → cables → plant,
 with the plant's state fed back (true state), plus per-tick loggers.
 
+In hardware mode (``scenario.mode == "hardware"``) the plant and the cables are replaced by a
+:class:`~drake_cable.systems.hardware.HardwareInterface` talking to the arm (see
+:func:`drake_cable.hardware.station.build_hardware_diagram` and docs/hardware_mode.md).
+
 ``build_diagram(scenario)`` returns a :class:`CableRobotDiagram` that holds the systems, a
 :class:`~pydrake.systems.analysis.Simulator` configured as the scenario says, and a saved
 initial context, so that many runs (ILC rollouts) reuse one diagram: reset with
@@ -103,6 +107,8 @@ class CableRobotDiagram:
         simulator: configured per ``scenario.simulation``.
         loggers: per-tick ``VectorLogSink``s: ``reference``, ``state`` (plant, Drake order),
             ``estimate`` (what the controller saw, model order), ``actuation``, ``diagnostics``.
+        hardware: hardware mode only: the :class:`~drake_cable.systems.hardware.HardwareInterface`
+            (then ``plant`` is None and ``state`` logs the estimate, model order).
     """
 
     scenario: Scenario
@@ -117,10 +123,16 @@ class CableRobotDiagram:
     loggers: dict
     initial_context: object
     estimator: object = None
+    hardware: object = None
 
     @property
     def period(self) -> float:
         return self.controller.period
+
+    def close(self) -> None:
+        """Release what the diagram holds outside of Drake (hardware mode: the link to the arm)."""
+        if self.hardware is not None:
+            self.hardware.close()
 
     def reset(self, theta: np.ndarray | None = None) -> None:
         """Restore the initial state (time 0, q0 at rest), set θ, clear the logs."""
@@ -144,14 +156,12 @@ def _check_q0(scenario: Scenario, robot: CableRobot) -> np.ndarray:
     return q0
 
 
-def _add_measured_feedback(builder, scenario, robot, plant, q0, period):
-    """Plant state → cable-length sensor (+ joint encoders) → forward-kinematics estimator."""
+def _add_estimator(builder, scenario, robot, q0, period):
+    """The forward-kinematics estimator (inputs ``lengths``, ``encoders``), shared by the measured
+    feedback of simulation mode and by hardware mode."""
     from drake_cable.systems.estimator import ForwardKinematicsEstimator
-    from drake_cable.systems.sensors import CableLengthSensor, JointEncoders
 
     fb = scenario.feedback
-    sensor = builder.AddSystem(CableLengthSensor(robot, sigma=fb.length_noise, seed=fb.seed, period=period))
-    sensor.set_name("cable_length_sensor")
     try:
         estimator = ForwardKinematicsEstimator(
             robot,
@@ -164,6 +174,17 @@ def _add_measured_feedback(builder, scenario, robot, plant, q0, period):
         raise ScenarioError(f"{scenario.source or scenario.name}: feedback: {exc}") from None
     builder.AddSystem(estimator)
     estimator.set_name("estimator")
+    return estimator
+
+
+def _add_measured_feedback(builder, scenario, robot, plant, q0, period):
+    """Plant state → cable-length sensor (+ joint encoders) → forward-kinematics estimator."""
+    from drake_cable.systems.sensors import CableLengthSensor, JointEncoders
+
+    fb = scenario.feedback
+    sensor = builder.AddSystem(CableLengthSensor(robot, sigma=fb.length_noise, seed=fb.seed, period=period))
+    sensor.set_name("cable_length_sensor")
+    estimator = _add_estimator(builder, scenario, robot, q0, period)
     builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
     builder.Connect(sensor.GetOutputPort("lengths"), estimator.GetInputPort("lengths"))
     if len(estimator.fk.known):
@@ -183,17 +204,8 @@ def _add_measured_feedback(builder, scenario, robot, plant, q0, period):
     return estimator
 
 
-def build_diagram(scenario: Scenario) -> CableRobotDiagram:
-    """Build the simulation diagram of ``scenario`` (see the module docstring)."""
-    if scenario.mode != "simulation":
-        raise ScenarioError(f"{scenario.name}: mode {scenario.mode!r} is not supported by build_diagram yet")
-    robot = load_robot(scenario.robot_path())
-    q0 = _check_q0(scenario, robot)
-    trajectory = make_trajectory(scenario.trajectory, robot, q0)
-    sim = scenario.simulation
-    builder = DiagramBuilder()
-    systems = add_cable_robot(builder, robot, time_step=sim.plant_time_step, force_mode=sim.force_mode)
-    plant = systems.plant
+def _add_controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory):
+    """The reactive controller (warmed up by one tick at q0) and the reference source."""
     a0 = minimum_norm_actuation(robot, q0)
     try:
         controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0)
@@ -207,6 +219,32 @@ def build_diagram(scenario: Scenario) -> CableRobotDiagram:
     builder.AddSystem(controller)
     source = builder.AddSystem(tr.TrajectorySource(trajectory))
     source.set_name("reference")
+    return controller, source
+
+
+def build_diagram(scenario: Scenario, *, transport=None, lcm=None) -> CableRobotDiagram:
+    """Build the diagram of ``scenario`` (see the module docstring).
+
+    Hardware mode only: ``transport`` (the controller side of a link, e.g. to an in-process
+    emulator) or ``lcm`` (a ``DrakeLcm`` to share, e.g. one ``memq://`` object) replaces the link
+    that ``scenario.hardware`` describes.
+    """
+    if scenario.mode == "hardware":
+        from drake_cable.hardware.station import build_hardware_diagram
+
+        return build_hardware_diagram(scenario, transport=transport, lcm=lcm)
+    if scenario.mode != "simulation":
+        raise ScenarioError(f"{scenario.name}: mode {scenario.mode!r} is not supported by build_diagram")
+    if transport is not None or lcm is not None:
+        raise ScenarioError(f"{scenario.name}: a transport or an LCM object is only used in mode hardware")
+    robot = load_robot(scenario.robot_path())
+    q0 = _check_q0(scenario, robot)
+    trajectory = make_trajectory(scenario.trajectory, robot, q0)
+    sim = scenario.simulation
+    builder = DiagramBuilder()
+    systems = add_cable_robot(builder, robot, time_step=sim.plant_time_step, force_mode=sim.force_mode)
+    plant = systems.plant
+    controller, source = _add_controller(builder, scenario, robot, q0, trajectory)
     period = controller.period
     estimator = None
     if scenario.feedback.mode == "measured":

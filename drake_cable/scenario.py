@@ -18,6 +18,7 @@ import numpy as np
 
 from drake_cable.control.reactive import ControllerSettings, theta_vector
 from drake_cable.errors import ScenarioError
+from drake_cable.hardware.config import HardwareConfig, hardware_problems
 from drake_cable.learning.ilc import ILCSettings
 
 MODES = ("simulation", "hardware")
@@ -131,7 +132,8 @@ class Scenario:
     Attributes:
         name: label (defaults to the file name).
         robot: a bundled robot name or a model file path (relative to the scenario file).
-        mode: ``simulation`` or ``hardware``.
+        mode: ``simulation`` or ``hardware`` (a real or emulated arm over LCM or serial, see
+            ``hardware`` and docs/hardware_mode.md).
         q_initial: initial joint positions (model order); default the model's q_initial.
         duration: run length [s]; default the trajectory's duration.
     """
@@ -147,6 +149,7 @@ class Scenario:
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     feedback: FeedbackConfig = field(default_factory=FeedbackConfig)
     ilc: ILCSettings = field(default_factory=ILCSettings)
+    hardware: HardwareConfig = field(default_factory=HardwareConfig)
     source: str = ""
 
     # ------------------------------------------------------------------ derived values
@@ -154,6 +157,10 @@ class Scenario:
     def theta0(self, n: int) -> np.ndarray:
         """θ₀ = [d, ln α, ln β] (β = 0 → −∞)."""
         d = np.zeros(n) if self.theta.d is None else np.asarray(self.theta.d, dtype=float)
+        if d.shape != (n,) or not np.all(np.isfinite(d)):
+            raise ScenarioError(
+                f"{self.source or self.name}: theta.d: expected {n} finite values (one per joint), got {self.theta.d}"
+            )
         return theta_vector(d, self.theta.alpha, self.theta.beta)
 
     def run_duration(self) -> float:
@@ -311,6 +318,14 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
 
     if c.solver not in SOLVERS:
         fail("controller.solver", f"unknown solver {c.solver!r} (known: {', '.join(SOLVERS)})")
+
+    # hardware mode (the section is checked in every mode, so a typo never waits for a lab day;
+    # the event timing against the control period only in mode hardware)
+    hardware_period = 1.0 / c.rate_hz if s.mode == "hardware" else None
+    for name, reason in hardware_problems(s.hardware, hardware_period):
+        fail(f"hardware.{name}", reason)
+    if s.mode == "hardware" and s.hardware.transport == "serial" and not s.hardware.serial_port:
+        fail("hardware.serial_port", "must name the serial device for transport serial (e.g. /dev/ttyUSB0)")
 
 
 def scenario_to_dict(s: Scenario) -> dict:

@@ -1,0 +1,206 @@
+"""Settings of hardware mode: :class:`HardwareConfig` (the scenario's ``hardware`` section) and
+:class:`EmulatorConfig` (the emulated arm, ``hardware.emulator``).
+
+Both are plain dataclasses loaded by ``pydrake.common.yaml.yaml_load_typed`` (this module must
+therefore not use ``from __future__ import annotations``). :func:`hardware_problems` lists what is
+wrong with a configuration as ``(field, reason)`` pairs; ``check_scenario`` turns the first one into
+a :class:`~drake_cable.errors.ScenarioError` naming ``hardware.<field>``.
+
+Units SI: seconds, metres, newtons; rates in Hz.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+from drake_cable.hardware.transport import (
+    DEFAULT_BAUDRATE,
+    DEFAULT_COMMAND_CHANNEL,
+    DEFAULT_STATUS_CHANNEL,
+)
+
+__all__ = ["TRANSPORTS", "EmulatorConfig", "HardwareConfig", "hardware_problems"]
+
+#: Values of ``HardwareConfig.transport``.
+TRANSPORTS = ("lcm", "serial")
+
+
+@dataclass
+class EmulatorConfig:
+    """The emulated arm (``drake-cable emulate``, ``drake-cable run --emulate``).
+
+    The arm is the robot's Drake plant driven by position-controlled winches: each winch length
+    l_w follows the commanded length with a first-order lag, and each cable pulls with
+
+        f = clip(f_ff + k (l(q) − l_w) + c (l̇(q) − l̇_w), 0, tension_limit)
+
+    (f_ff the command's feed-forward tension). See ``docs/hardware_mode.md``.
+
+    Attributes:
+        status_rate_hz: status messages per second [Hz] (the protocol asks for 200 Hz – 1 kHz).
+        time_step: step of the emulated (discrete) plant and winches [s] (≤ 1 ms).
+        winch_time_constant: first-order lag of the winch position loop [s] (> 0).
+        cable_stiffness: k [N/m]; 2e4 N/m stretches a BMArm cable ~1 mm per 20 N of tension error.
+        cable_damping: c [N·s/m].
+        tension_limit: largest tension a cable takes [N]; reaching it sets ``FAULT_TENSION_LIMIT``.
+        length_resolution: encoder quantisation of the winch lengths [m] (0: none).
+        joint_resolution: joint-encoder quantisation [rad or m] (0: none).
+        joint_friction: viscous friction on every joint [N·m·s/rad or N·s/m] (0: none).
+        load_cells: report the cable tensions in the status messages.
+        command_timeout: the arm's own watchdog: with no valid command for this long it holds its
+            lengths [s] (0: off).
+        drop_probability: probability that a status message is not sent (fault injection).
+        added_delay: extra latency of every status message [s] (fault injection).
+        corrupt_probability: probability that a status frame is sent with a damaged byte (fault
+            injection; the controller must reject and count it).
+        stop_after: stop answering after this many seconds (0: never; fault injection).
+        seed: seed of the fault-injection random numbers.
+    """
+
+    status_rate_hz: float = 1000.0
+    time_step: float = 1e-3
+    winch_time_constant: float = 0.001
+    cable_stiffness: float = 2.0e4
+    cable_damping: float = 100.0
+    tension_limit: float = 200.0
+    length_resolution: float = 1e-5
+    joint_resolution: float = 1e-4
+    joint_friction: float = 0.0
+    load_cells: bool = True
+    command_timeout: float = 0.05
+    drop_probability: float = 0.0
+    added_delay: float = 0.0
+    corrupt_probability: float = 0.0
+    stop_after: float = 0.0
+    seed: int = 0
+
+
+@dataclass
+class HardwareConfig:
+    """Hardware mode: the link to the arm, the loop's event timing, the watchdog and the limits.
+
+    Attributes:
+        transport: ``"lcm"`` or ``"serial"``.
+        lcm_url: the LCM URL (``transport: lcm``). The default ``memq://`` only works inside one
+            process (the in-process emulator); a lab sets its own, e.g.
+            ``udpm://239.255.76.67:7667?ttl=0``.
+        command_channel, status_channel: the LCM channels.
+        serial_port: the serial device (``transport: serial``), e.g. ``/dev/ttyUSB0``.
+        baudrate: serial line rate [baud].
+        watchdog_periods: the watchdog trips when no valid status arrived for this many control
+            periods; the controller then sends hold commands and the run ends as a failure.
+        connect_timeout: how long a run waits for the arm's first status [s].
+        max_length_rate: largest commanded cable-length rate [m/s]; faster commands are clipped.
+        realtime_rate: target real-time rate of the loop (1.0: wall clock; other values only for
+            debugging, the arm runs in real time).
+        receive_lead: the receive event runs this long before each control tick [s].
+        send_delay: the send event runs this long after each control tick [s]. Short: the command
+            leaves as soon as the tick is done (the tick's wall time then adds to it); the loop's
+            delay (measurement → command → winch) costs phase margin at the hardware gains.
+        forward_dynamics_substeps: RK4 substeps of the one-period forward-dynamics prediction (one
+            RK4 step over 5 ms is within ~20 nm of Drake's plant in cable length for the BMArm).
+        pin_threads: run the loop's Python threads (controller, link reader, an in-process
+            emulator) on one CPU: they share the interpreter lock, and handing it between cores
+            costs more than the loop itself on small machines; an in-process emulator also runs at a
+            lower priority than the controller (Linux only; ignored elsewhere).
+        emulator: the emulated arm.
+    """
+
+    transport: str = "lcm"
+    lcm_url: str = "memq://"
+    command_channel: str = DEFAULT_COMMAND_CHANNEL
+    status_channel: str = DEFAULT_STATUS_CHANNEL
+    serial_port: str = ""
+    baudrate: int = DEFAULT_BAUDRATE
+    watchdog_periods: int = 10
+    connect_timeout: float = 2.0
+    max_length_rate: float = 0.5
+    realtime_rate: float = 1.0
+    receive_lead: float = 0.0005
+    send_delay: float = 0.0005
+    forward_dynamics_substeps: int = 1
+    pin_threads: bool = True
+    emulator: EmulatorConfig = field(default_factory=EmulatorConfig)
+
+
+def _positive(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x) and x > 0
+
+
+def _non_negative(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x) and x >= 0
+
+
+def hardware_problems(hw: HardwareConfig, period: float | None = None) -> list[tuple[str, str]]:
+    """What is wrong with ``hw`` as ``(field, reason)`` pairs (empty if nothing).
+
+    ``period`` [s], the control period, bounds ``receive_lead + send_delay``.
+    """
+    problems = []
+
+    def bad(name, reason):
+        problems.append((name, reason))
+
+    if hw.transport not in TRANSPORTS:
+        bad("transport", f"must be one of {', '.join(TRANSPORTS)}, got {hw.transport!r}")
+    if hw.transport == "lcm" and not hw.lcm_url:
+        bad("lcm_url", "must be set for transport lcm (an empty URL would mean LCM's default network)")
+    if not hw.command_channel or not hw.status_channel:
+        bad("command_channel", "the LCM channel names must be non-empty")
+    elif hw.command_channel == hw.status_channel:
+        bad("status_channel", f"must differ from command_channel ({hw.command_channel!r})")
+    if not (isinstance(hw.baudrate, int) and hw.baudrate > 0):
+        bad("baudrate", f"must be a positive integer, got {hw.baudrate}")
+    if not (isinstance(hw.watchdog_periods, int) and hw.watchdog_periods >= 1):
+        bad("watchdog_periods", f"must be an integer >= 1, got {hw.watchdog_periods}")
+    if not _positive(hw.connect_timeout):
+        bad("connect_timeout", f"must be positive [s], got {hw.connect_timeout}")
+    if not _positive(hw.max_length_rate):
+        bad("max_length_rate", f"must be positive [m/s], got {hw.max_length_rate}")
+    if not _positive(hw.realtime_rate):
+        bad("realtime_rate", f"must be positive (1.0 = wall clock), got {hw.realtime_rate}")
+    if not _positive(hw.receive_lead):
+        bad(
+            "receive_lead",
+            f"must be positive [s] (0 would delay every measurement by a tick), got {hw.receive_lead}",
+        )
+    if not _positive(hw.send_delay):
+        bad("send_delay", f"must be positive [s] (the send follows the control tick), got {hw.send_delay}")
+    if (
+        period is not None
+        and _positive(hw.receive_lead)
+        and _positive(hw.send_delay)
+        and hw.receive_lead + hw.send_delay >= period
+    ):
+        bad(
+            "send_delay",
+            f"receive_lead + send_delay = {hw.receive_lead + hw.send_delay:g} s must be shorter than "
+            f"the control period {period:g} s",
+        )
+    if not (isinstance(hw.forward_dynamics_substeps, int) and 1 <= hw.forward_dynamics_substeps <= 100):
+        bad(
+            "forward_dynamics_substeps", f"must be an integer in [1, 100], got {hw.forward_dynamics_substeps}"
+        )
+    e = hw.emulator
+    if not (_positive(e.status_rate_hz) and e.status_rate_hz <= 10_000):
+        bad("emulator.status_rate_hz", f"must be in (0, 10000] Hz, got {e.status_rate_hz}")
+    if not (_positive(e.time_step) and e.time_step <= 1e-3):
+        bad("emulator.time_step", f"must be in (0, 1e-3] s, got {e.time_step}")
+    if not _positive(e.winch_time_constant):
+        bad("emulator.winch_time_constant", f"must be positive [s], got {e.winch_time_constant}")
+    if not _positive(e.cable_stiffness):
+        bad("emulator.cable_stiffness", f"must be positive [N/m], got {e.cable_stiffness}")
+    for name in ("cable_damping", "length_resolution", "joint_resolution", "joint_friction"):
+        if not _non_negative(getattr(e, name)):
+            bad(f"emulator.{name}", f"must be >= 0, got {getattr(e, name)}")
+    if not _positive(e.tension_limit):
+        bad("emulator.tension_limit", f"must be positive [N], got {e.tension_limit}")
+    for name in ("command_timeout", "added_delay", "stop_after"):
+        if not _non_negative(getattr(e, name)):
+            bad(f"emulator.{name}", f"must be >= 0 [s] (0: off), got {getattr(e, name)}")
+    for name in ("drop_probability", "corrupt_probability"):
+        value = getattr(e, name)
+        if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
+            bad(f"emulator.{name}", f"must be in [0, 1], got {value}")
+    if not (isinstance(e.seed, int) and e.seed >= 0):
+        bad("emulator.seed", f"must be a non-negative integer, got {e.seed}")
+    return problems

@@ -1,0 +1,554 @@
+"""`HardwareInterface`: the LeafSystem that takes the plant's place in hardware mode (TCST 2023 §IV.C).
+
+It talks to a real or emulated arm through a :class:`~drake_cable.hardware.transport.Transport`
+(controller side): it sends one :class:`~drake_cable.hardware.messages.CableCommand` per control
+period and turns the arm's :class:`~drake_cable.hardware.messages.ArmStatus` messages into the same
+signals the simulated sensors give, so the forward-kinematics estimator is wired as in simulation.
+
+Inputs:
+    ``actuation``: a* = [f; τ] (m+p), model order, the controller's output (held between ticks).
+    ``state_estimate``: [q; q̇] (2n), model order, the estimator's output.
+Outputs:
+    ``lengths``: (m,) measured cable lengths [m] (winch encoders).
+    ``encoders``: the estimator's known coordinates (the directly actuated joints) [rad or m].
+    ``tensions``: (m,) load-cell tensions [N]; NaN when the arm has no load cells.
+    ``status``: the vector named by :data:`HARDWARE_STATUS`.
+    ``commanded_lengths``: (m,) the last length command sent [m].
+
+Event timing, per control period T with ticks t_k = kT (distinct times, so no event reads another's
+stale output and no one-tick delay appears):
+
+* t_k − ``receive_lead``: **receive**. Of the statuses that arrived since the last receive, the
+  newest valid one becomes the measurement; duplicates and out-of-order ones (seq not above the
+  last accepted) and ones with the wrong sizes are rejected and counted (``statuses_rejected``).
+  No valid status: ``periods_since_status`` + 1; at ``watchdog_periods`` the watchdog trips (latched).
+
+* t_k: the controller's tick reads the estimate (computed on demand from the lengths received at
+  t_k − lead); at the same time this system stores that same estimate (**sample**).
+* t_k + ``send_delay``: **send**. From the sampled estimate and the controller's new a*, the robot's
+  forward dynamics over one period gives l_cmd = s₁(q_{k+1})
+  (:func:`~drake_cable.hardware.commands.length_command`, RK4 on the ``CableRobot`` terms), limited in
+  rate and with a* clipped to the actuation bounds, and ``CableCommand(utime, seq, lengths, tensions =
+  f, efforts = τ, hold=False)`` is sent. Once the watchdog has tripped, hold commands with the last
+  commanded lengths are sent instead.
+
+The first measurement (t_0) comes from :meth:`HardwareInterface.connect`, which waits for the arm's
+first status before a run. Everything that defines the run's numbers (measurement, sequence numbers,
+counters, sampled state, last command) is discrete state in the context. The transport, a reader
+thread that timestamps every arriving status, and the wall-clock timing records (send times, compute
+times, latencies) are Python attributes: they are side effects of a real-time run, not state.
+
+Events have side effects (they send and receive messages): a context is meant to be advanced once,
+in real time (``Simulator.set_target_realtime_rate``), as the hardware run loop does.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+import select
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_cable.hardware.commands import length_command
+from drake_cable.hardware.messages import ArmStatus, CableCommand
+
+__all__ = ["HARDWARE_STATUS", "HW_STATUS", "HardwareInterface", "HardwareTiming", "LoopCpu"]
+
+#: Names of the entries of the ``status`` output, in order.
+HARDWARE_STATUS = (
+    "watchdog",  # 1 once the watchdog tripped (latched), else 0
+    "connected",  # 1 once a first valid status arrived
+    "frames_rejected",  # corrupted or invalid frames/messages dropped by the transport
+    "statuses_rejected",  # valid messages rejected here: duplicate / out of order / wrong sizes
+    "periods_since_status",  # receive events since the last valid status
+    "command_seq",  # seq of the last command sent (−1: none yet)
+    "acknowledged_seq",  # command_seq of the newest accepted status (−1: none)
+    "status_seq",  # seq of the newest accepted status (−1: none)
+    "arm_fault",  # fault bits of the newest accepted status
+    "commands_limited",  # commands changed by the rate limit or the actuation bounds
+    "link_errors",  # send errors and receive errors (device gone, …)
+    "hold_commands",  # hold commands sent
+    "measurement_age",  # s, age of the newest status at the coming tick (estimated; NaN before one)
+)
+HW_STATUS = {name: i for i, name in enumerate(HARDWARE_STATUS)}
+
+_NO_OFFSET = 1e300  # clock offset before the first status
+_SERIAL_WAIT = 0.005  # [s] reader thread: select() timeout on a file descriptor
+_POLL_INTERVAL = 5e-4  # [s] reader thread: poll interval of transports without one (LCM)
+
+
+class LoopCpu:
+    """Pin threads to the one CPU of this process's hardware loop (chosen once: the highest CPU the
+    process may use). Python threads share the interpreter lock; on a small machine, handing it
+    between threads on different cores costs more CPU than the loop's own work, and an in-process
+    emulator then falls behind real time. Linux only (a no-op elsewhere)."""
+
+    _cpu: int | None = None
+
+    @classmethod
+    def available(cls) -> bool:
+        return hasattr(os, "sched_setaffinity") and hasattr(os, "sched_getaffinity")
+
+    @classmethod
+    def pin(cls) -> set | None:
+        """Pin the calling thread; returns its previous CPU set (for :meth:`restore`), or None."""
+        if not cls.available():
+            return None
+        try:
+            previous = os.sched_getaffinity(0)
+            if cls._cpu is None or cls._cpu not in previous:
+                cls._cpu = max(previous)
+            os.sched_setaffinity(0, {cls._cpu})
+            return previous
+        except OSError:
+            return None
+
+    @staticmethod
+    def restore(previous: set | None) -> None:
+        if previous:
+            try:
+                os.sched_setaffinity(0, previous)
+            except OSError:
+                pass
+
+
+def _fileno(transport) -> int | None:
+    """A file descriptor to wait on for ``transport``'s incoming bytes, if it has one."""
+    inner = getattr(transport, "inner", transport)
+    port = getattr(inner, "port", None)
+    if port is None:
+        return None
+    try:
+        return int(port.fileno())
+    except Exception:  # noqa: BLE001 - FdPort or a port without fileno()
+        fd = getattr(port, "fd", None)
+        return fd if isinstance(fd, int) else None
+
+
+class _LinkReader:
+    """A daemon thread that receives statuses as they arrive and stamps their arrival time
+    (``time.perf_counter()``); the receive event drains them. It waits on the port's file
+    descriptor (serial), on the transport's ``incoming`` event (in-process links), or polls."""
+
+    def __init__(self, transport):
+        self.transport = transport
+        self.inbox: collections.deque = collections.deque()
+        self.error: str | None = None
+        self.cpu_time = 0.0  # CPU time of the thread [s] (when it ended)
+        self._stop = threading.Event()
+        self._fd = _fileno(transport)
+        self._incoming = getattr(transport, "incoming", None)
+        self._thread = threading.Thread(target=self._run, name="drake-cable-link-reader", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        cpu0 = time.thread_time()
+        try:
+            self._loop()
+        finally:
+            self.cpu_time = time.thread_time() - cpu0
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            if self._incoming is not None:
+                self._incoming.clear()
+            try:
+                messages = self.transport.receive()
+            except Exception as exc:  # noqa: BLE001 - the link went away: record it, stop reading
+                self.error = f"{type(exc).__name__}: {exc}"
+                return
+            if messages:
+                now = time.perf_counter()
+                for msg in messages:
+                    self.inbox.append((now, msg))
+                continue
+            if self._fd is not None:
+                try:
+                    select.select([self._fd], [], [], _SERIAL_WAIT)
+                except (OSError, ValueError) as exc:
+                    self.error = f"{type(exc).__name__}: {exc}"
+                    return
+            elif self._incoming is not None:
+                self._incoming.wait(_SERIAL_WAIT)
+            else:
+                self._stop.wait(_POLL_INTERVAL)
+
+    def drain(self) -> list:
+        out = []
+        inbox = self.inbox
+        while inbox:
+            out.append(inbox.popleft())
+        return out
+
+    @property
+    def alive(self) -> bool:
+        return self._thread.is_alive()
+
+    def stop(self, timeout: float = 1.0) -> None:
+        self._stop.set()
+        self._thread.join(timeout)
+
+
+@dataclass
+class HardwareTiming:
+    """Wall-clock records of one run (``time.perf_counter()`` seconds).
+
+    Attributes:
+        send_times: wall time of every command sent (just before ``send()``), in order.
+        command_compute: wall time spent computing each command (forward dynamics, limits, message),
+            from the start of the send event to the ``send()`` call.
+        latencies: per acknowledged command, send → arrival of the first status whose
+            ``command_seq`` is at least that command's seq [s].
+    """
+
+    send_times: list = field(default_factory=list)
+    command_compute: list = field(default_factory=list)
+    latencies: list = field(default_factory=list)
+    unacknowledged: collections.deque = field(default_factory=collections.deque)
+
+    def clear(self) -> None:
+        self.send_times.clear()
+        self.command_compute.clear()
+        self.latencies.clear()
+        self.unacknowledged.clear()
+
+    def acknowledge(self, command_seq: int, arrival: float) -> None:
+        pending = self.unacknowledged
+        while pending and pending[0][0] <= command_seq:
+            self.latencies.append(arrival - pending.popleft()[1])
+
+    def period_jitter(self, period: float) -> np.ndarray:
+        """|actual interval between consecutive sends − period| [s]."""
+        if len(self.send_times) < 2:
+            return np.zeros(0)
+        return np.abs(np.diff(np.asarray(self.send_times)) - period)
+
+
+class HardwareInterface(LeafSystem):
+    """See the module docstring.
+
+    Args:
+        robot: the controller's robot model (forward dynamics and cable lengths).
+        transport: the controller side of the link (``role="controller"``).
+        period: control period T [s].
+        config: the scenario's :class:`~drake_cable.hardware.config.HardwareConfig`.
+        q_initial: (n,) the configuration assumed before the first status (model order).
+        known: model indices of the estimator's known coordinates, which the arm reports as joint
+            encoders (must be directly actuated coordinates); default ``robot.actuated_coordinates``.
+        owns_transport: :meth:`close` closes the transport.
+    """
+
+    def __init__(
+        self,
+        robot,
+        transport,
+        period: float,
+        config,
+        *,
+        q_initial,
+        known=None,
+        owns_transport: bool = True,
+    ):
+        super().__init__()
+        if getattr(transport, "role", "controller") != "controller":
+            raise ValueError(f"transport: must be the controller side, got role {transport.role!r}")
+        self.robot = robot
+        self.transport = transport
+        self.owns_transport = owns_transport
+        self.config = config
+        self.period = float(period)
+        if not self.period > 0:
+            raise ValueError(f"period must be > 0, got {period}")
+        lead, delay = float(config.receive_lead), float(config.send_delay)
+        if not (lead > 0 and delay > 0 and lead + delay < self.period):
+            raise ValueError(
+                f"receive_lead ({lead}) and send_delay ({delay}) must be positive with a sum below the period ({self.period})"
+            )
+        n, m, p = robot.n, robot.m, robot.p
+        self._n, self._m, self._p = n, m, p
+        q0 = np.asarray(q_initial, dtype=float).reshape(-1)
+        if q0.shape != (n,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f"q_initial must be a finite vector of {n} entries")
+        actuated = [int(i) for i in robot.actuated_coordinates]
+        self.known = np.asarray(actuated if known is None else known, dtype=int).reshape(-1)
+        missing = [int(c) for c in self.known if c not in actuated]
+        if missing:
+            raise ValueError(
+                f"known coordinates {missing} are not directly actuated: the arm reports encoders only for {actuated}"
+            )
+        self._encoder_index = np.array([actuated.index(int(c)) for c in self.known], dtype=int)
+        self._k = k = len(self.known)
+        self._bounds = robot.actuation_bounds()
+        l0 = robot.cable_lengths(q0)
+        self._actuation = self.DeclareVectorInputPort("actuation", m + p)
+        self._state = self.DeclareVectorInputPort("state_estimate", 2 * n)
+        self._meas = self.DeclareDiscreteState(np.concatenate([l0, q0[self.known], np.full(m, np.nan)]))
+        status0 = np.zeros(len(HARDWARE_STATUS))
+        for name in ("command_seq", "acknowledged_seq", "status_seq"):
+            status0[HW_STATUS[name]] = -1.0
+        status0[HW_STATUS["measurement_age"]] = np.nan
+        self._status = self.DeclareDiscreteState(status0)
+        self._cmd = self.DeclareDiscreteState(l0.copy())
+        # [arm clock − wall clock offset estimate [s], from the least-delayed status]
+        self._clock_offset = self.DeclareDiscreteState(np.array([_NO_OFFSET]))
+        self._sample = self.DeclareDiscreteState(np.concatenate([q0, np.zeros(n)]))
+        xd = {self.xd_ticket()}
+        self.DeclareVectorOutputPort("lengths", BasicVector(m), self._calc_lengths, prerequisites_of_calc=xd)
+        self.DeclareVectorOutputPort(
+            "encoders", BasicVector(k), self._calc_encoders, prerequisites_of_calc=xd
+        )
+        self.DeclareVectorOutputPort(
+            "tensions", BasicVector(m), self._calc_tensions, prerequisites_of_calc=xd
+        )
+        self.DeclareStateOutputPort("status", self._status)
+        self.DeclareStateOutputPort("commanded_lengths", self._cmd)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, self.period - lead, self._receive)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._sample_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, delay, self._send)
+        self.timing = HardwareTiming()
+        #: the wall clock [s] (``time.perf_counter``; replaceable in tests)
+        self.clock = time.perf_counter
+        #: the first problem seen with a rejected status / the last link error (for messages)
+        self.last_rejection: str | None = None
+        self.link_error: str | None = None
+        self._reader: _LinkReader | None = None
+        self._rejected_base = 0  # the transport's count at connect(): a run counts its own rejections
+
+    # ------------------------------------------------------------------ outputs
+
+    def _calc_lengths(self, context, output) -> None:
+        output.SetFromVector(context.get_discrete_state(self._meas).get_value()[: self._m])
+
+    def _calc_encoders(self, context, output) -> None:
+        m, k = self._m, self._k
+        output.SetFromVector(context.get_discrete_state(self._meas).get_value()[m : m + k])
+
+    def _calc_tensions(self, context, output) -> None:
+        m, k = self._m, self._k
+        output.SetFromVector(context.get_discrete_state(self._meas).get_value()[m + k :])
+
+    def status(self, context) -> np.ndarray:
+        """The status vector (:data:`HARDWARE_STATUS`) in this system's ``context``."""
+        return context.get_discrete_state(self._status).get_value().copy()
+
+    # ------------------------------------------------------------------ link
+
+    def _check_status(self, msg, last_seq: float) -> str | None:
+        if not isinstance(msg, ArmStatus):
+            return f"not an ArmStatus ({type(msg).__name__})"
+        if msg.seq <= last_seq:
+            return f"seq {msg.seq} not above the last accepted {int(last_seq)} (duplicate or out of order)"
+        if msg.num_cables != self._m:
+            return f"{msg.num_cables} cable lengths, the model has {self._m} cables"
+        if msg.num_joints != self._p:
+            return f"{msg.num_joints} joint positions, the model has {self._p} directly actuated joints"
+        return None
+
+    def _arrivals(self) -> list:
+        if self._reader is not None:
+            if self._reader.error and not self.link_error:
+                self.link_error = f"receive: {self._reader.error}"
+            return self._reader.drain()
+        try:
+            messages = self.transport.receive()
+        except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
+            self.link_error = f"receive: {type(exc).__name__}: {exc}"
+            return []
+        now = self.clock()
+        return [(now, msg) for msg in messages]
+
+    def _accept(self, arrivals, status: np.ndarray, offset: np.ndarray):
+        """The newest valid status of ``arrivals`` (updating ``status`` counters and the clock
+        ``offset`` estimate), or None; its age at the coming tick goes to ``measurement_age``."""
+        newest = None
+        last_seq = status[HW_STATUS["status_seq"]]
+        for arrival, msg in arrivals:
+            problem = self._check_status(msg, last_seq)
+            if problem is not None:
+                status[HW_STATUS["statuses_rejected"]] += 1
+                if self.last_rejection is None:
+                    self.last_rejection = problem
+                continue
+            last_seq = msg.seq
+            newest = msg
+            self.timing.acknowledge(msg.command_seq, arrival)
+            offset[0] = min(offset[0], arrival - msg.utime * 1e-6)  # the least-delayed arrival
+        if newest is not None and offset[0] < _NO_OFFSET:
+            age = self.clock() + self.config.receive_lead - (newest.utime * 1e-6 + offset[0])
+            status[HW_STATUS["measurement_age"]] = age
+        return newest
+
+    def _store(self, msg: ArmStatus, meas: np.ndarray, status: np.ndarray) -> None:
+        m, k = self._m, self._k
+        meas[:m] = msg.lengths
+        meas[m : m + k] = msg.joint_positions[self._encoder_index]
+        meas[m + k :] = msg.tensions if msg.tensions is not None else np.nan
+        status[HW_STATUS["status_seq"]] = msg.seq
+        status[HW_STATUS["acknowledged_seq"]] = msg.command_seq
+        status[HW_STATUS["arm_fault"]] = msg.fault
+        status[HW_STATUS["periods_since_status"]] = 0.0
+        status[HW_STATUS["connected"]] = 1.0
+
+    def connect(self, context, timeout: float | None = None) -> bool:
+        """Start the reader thread and wait (≤ ``timeout`` s, default ``connect_timeout``) for the
+        arm's first valid status; store it as the t_0 measurement in ``context`` (this system's,
+        mutable). The last commanded lengths start at the measured ones. What arrived before this
+        call (a backlog of old statuses, partial frames from a full buffer) is discarded and not
+        counted. Returns whether a status came.
+        """
+        timeout = self.config.connect_timeout if timeout is None else float(timeout)
+        self.timing.clear()
+        self.last_rejection = None
+        self.link_error = None
+        if self._reader is None or not self._reader.alive:
+            try:
+                self.transport.receive()  # the backlog
+            except Exception as exc:  # noqa: BLE001 - recorded; no status will come
+                self.link_error = f"receive: {type(exc).__name__}: {exc}"
+            self._rejected_base = self.transport.frames_rejected
+            self._reader = _LinkReader(self.transport)
+        else:
+            self._reader.drain()
+            self._rejected_base = self.transport.frames_rejected
+        xd = context.get_mutable_discrete_state()
+        status = xd.get_vector(self._status).get_value().copy()
+        meas = xd.get_vector(self._meas).get_value().copy()
+        offset = np.array([_NO_OFFSET])
+        deadline = time.perf_counter() + timeout
+        newest = None
+        while newest is None:
+            newest = self._accept(self._arrivals(), status, offset)
+            if newest is not None or time.perf_counter() >= deadline:
+                break
+            if self._reader.error:
+                break
+            time.sleep(0.001)
+        if newest is not None:
+            self._store(newest, meas, status)
+            xd.get_mutable_vector(self._meas).SetFromVector(meas)
+            xd.get_mutable_vector(self._cmd).SetFromVector(meas[: self._m])
+        xd.get_mutable_vector(self._clock_offset).SetFromVector(offset)
+        status[HW_STATUS["frames_rejected"]] = self.transport.frames_rejected - self._rejected_base
+        xd.get_mutable_vector(self._status).SetFromVector(status)
+        return newest is not None
+
+    def disconnect(self) -> None:
+        """Stop the reader thread (the transport stays open)."""
+        if self._reader is not None:
+            self._reader.stop()
+            if self._reader.error and not self.link_error:
+                self.link_error = f"receive: {self._reader.error}"
+            self._reader = None
+
+    def close(self) -> None:
+        """Stop the reader and close the transport if this system owns it."""
+        self.disconnect()
+        if self.owns_transport and not self.transport.closed:
+            self.transport.close()
+
+    def _transmit(self, cmd: CableCommand, status: np.ndarray, t_start: float | None) -> None:
+        """Send ``cmd``; record its timing unless ``t_start`` is None (an out-of-loop command)."""
+        if t_start is not None:
+            now = time.perf_counter()  # before send(): the ack may arrive before send() returns
+            self.timing.send_times.append(now)
+            self.timing.command_compute.append(now - t_start)
+            self.timing.unacknowledged.append((cmd.seq, now))
+        try:
+            self.transport.send(cmd)
+        except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
+            status[HW_STATUS["link_errors"]] += 1
+            self.link_error = f"send: {type(exc).__name__}: {exc}"
+        status[HW_STATUS["command_seq"]] = cmd.seq
+        if cmd.hold:
+            status[HW_STATUS["hold_commands"]] += 1
+
+    def send_hold(self, context) -> None:
+        """Send a hold command (the last commanded lengths, ``hold=True``) now, e.g. at the end of a
+        run or on Ctrl-C; ``context`` is this system's (mutable) context. Not part of the loop's
+        timing records."""
+        xd = context.get_mutable_discrete_state()
+        status = xd.get_vector(self._status).get_value().copy()
+        self._transmit(self._hold_command(context, status), status, None)
+        xd.get_mutable_vector(self._status).SetFromVector(status)
+
+    def _hold_command(self, context, status) -> CableCommand:
+        m = self._m
+        lengths = context.get_discrete_state(self._cmd).get_value()
+        if not np.all(np.isfinite(lengths)):
+            lengths = context.get_discrete_state(self._meas).get_value()[:m]
+        a_min, a_max = self._bounds
+        a = self._actuation.Eval(context) if self._actuation.HasValue(context) else a_min
+        a = np.clip(np.nan_to_num(a, posinf=0.0, neginf=0.0), np.nan_to_num(a_min), np.nan_to_num(a_max))
+        return CableCommand(
+            utime=int(round(context.get_time() * 1e6)),
+            seq=int(status[HW_STATUS["command_seq"]]) + 1,
+            lengths=lengths,
+            tensions=a[:m],
+            efforts=a[m:],
+            hold=True,
+        )
+
+    # ------------------------------------------------------------------ events
+
+    def _receive(self, context, discrete_state) -> None:
+        status = discrete_state.get_vector(self._status).get_value().copy()
+        meas = discrete_state.get_vector(self._meas).get_value().copy()
+        offset = discrete_state.get_vector(self._clock_offset).get_value().copy()
+        newest = self._accept(self._arrivals(), status, offset)
+        if newest is not None:
+            self._store(newest, meas, status)
+            discrete_state.get_mutable_vector(self._meas).SetFromVector(meas)
+        else:
+            status[HW_STATUS["periods_since_status"]] += 1.0
+        discrete_state.get_mutable_vector(self._clock_offset).SetFromVector(offset)
+        if status[HW_STATUS["periods_since_status"]] >= self.config.watchdog_periods:
+            status[HW_STATUS["watchdog"]] = 1.0
+        status[HW_STATUS["frames_rejected"]] = self.transport.frames_rejected - self._rejected_base
+        discrete_state.get_mutable_vector(self._status).SetFromVector(status)
+
+    def _sample_state(self, context, discrete_state) -> None:
+        discrete_state.get_mutable_vector(self._sample).SetFromVector(self._state.Eval(context))
+
+    def _send(self, context, discrete_state) -> None:
+        t_start = time.perf_counter()
+        status = discrete_state.get_vector(self._status).get_value().copy()
+        if status[HW_STATUS["watchdog"]] >= 0.5:
+            cmd = self._hold_command(context, status)
+        else:
+            n = self._n
+            x = context.get_discrete_state(self._sample).get_value()
+            previous = context.get_discrete_state(self._cmd).get_value()
+            try:
+                command = length_command(
+                    self.robot,
+                    x[:n],
+                    x[n:],
+                    self._actuation.Eval(context),
+                    self.period,
+                    previous_lengths=previous,
+                    max_length_rate=self.config.max_length_rate,
+                    substeps=self.config.forward_dynamics_substeps,
+                    bounds=self._bounds,
+                )
+                cmd = CableCommand(
+                    utime=int(round(context.get_time() * 1e6)),
+                    seq=int(status[HW_STATUS["command_seq"]]) + 1,
+                    lengths=command.lengths,
+                    tensions=command.tensions,
+                    efforts=command.efforts,
+                    hold=False,
+                )
+            except Exception as exc:  # noqa: BLE001 - never send a broken command: hold instead
+                self.link_error = self.link_error or f"command: {type(exc).__name__}: {exc}"
+                cmd = self._hold_command(context, status)
+            else:
+                if command.limited:
+                    status[HW_STATUS["commands_limited"]] += 1
+                discrete_state.get_mutable_vector(self._cmd).SetFromVector(cmd.lengths)
+        self._transmit(cmd, status, t_start)
+        discrete_state.get_mutable_vector(self._status).SetFromVector(status)
