@@ -101,11 +101,31 @@ def test_helix_tracks_against_the_emulated_arm(via, tmp_path):
     assert (tmp_path / "tracking.png").stat().st_size > 1000
 
 
+def when_sent(built, count: int, action, timeout: float = 30.0) -> threading.Thread:
+    """Run ``action()`` in a thread once the loop has sent ``count`` commands (loop time
+    count·T, whatever the start-up took: a first run may compile kernels); the thread records
+    whether it fired in ``thread.fired``."""
+    sends = built.hardware.timing.send_times
+
+    def body():
+        deadline = time.monotonic() + timeout
+        while len(sends) < count and time.monotonic() < deadline:
+            time.sleep(0.002)
+        if len(sends) >= count:
+            thread.fired = True
+            action()
+
+    thread = threading.Thread(target=body, daemon=True)
+    thread.fired = False
+    thread.start()
+    return thread
+
+
 @pytest.mark.parametrize("how", ["stop_lcm", "close_serial"])
 def test_losing_the_arm_trips_the_watchdog(how):
     s = helix(4.0, watchdog_periods=10)
     via = "lcm" if how == "stop_lcm" else "serial"
-    lost_at = 1.0
+    lost_at = 1.0  # loop time [s]
     with emulated_arm(s, via, start=False) as arm:
         built = build_diagram(s, transport=arm.transport)
 
@@ -115,19 +135,16 @@ def test_losing_the_arm_trips_the_watchdog(how):
                 arm.emulator.transport.close()
 
         arm.emulator.start()
-        timer = threading.Timer(lost_at, lose)
-        t0 = time.monotonic()
-        timer.start()
-        result = run_in_thread(lambda: simulate(built), timeout=20.0)
-        wall = time.monotonic() - t0
-        timer.cancel()
+        trigger = when_sent(built, round(lost_at / PERIOD), lose)
+        result = run_in_thread(lambda: simulate(built), timeout=40.0)
         built.close()
     summary = result.summary
+    assert trigger.fired, "the loop never reached the time at which the arm is lost"
     assert not summary["success"]
     assert summary["failure_reason"].startswith("watchdog: no valid arm status for 10 control periods")
     assert summary["watchdog_tripped"] and summary["hold_commands"] >= 1
-    assert lost_at - 0.3 < summary["failure_time"] < lost_at + 0.4
-    assert wall < lost_at + 2.0  # ended promptly, not at the scenario's 4 s
+    assert lost_at - 0.1 < summary["failure_time"] < lost_at + 0.4
+    assert summary["wall_time_s"] < lost_at + 2.0  # ended promptly, not at the scenario's 4 s
     if how == "close_serial":
         assert re.search(r"\((send|receive): \w+", summary["failure_reason"])  # the link error is named
     assert len(result.trace["t"]) == round(summary["failure_time"] / PERIOD) + 1
@@ -138,20 +155,13 @@ def test_ctrl_c_holds_and_records_the_interruption(tmp_path):
     with emulated_arm(s, "lcm", start=False) as arm:
         built = build_diagram(s, transport=arm.transport)
         arm.emulator.start()
-        sends = built.hardware.timing.send_times
-
-        def interrupt():
-            deadline = time.monotonic() + 10.0
-            while len(sends) < 100 and time.monotonic() < deadline:
-                time.sleep(0.01)
-            os.kill(os.getpid(), signal.SIGINT)
-
-        threading.Thread(target=interrupt, daemon=True).start()
+        trigger = when_sent(built, 100, lambda: os.kill(os.getpid(), signal.SIGINT))
         result = simulate(built)
         time.sleep(0.05)
         arm.stop()
         built.close()
         holds = arm.emulator.stats.hold_commands
+    assert trigger.fired, "the loop never sent 100 commands"
     write_run(result, tmp_path, s, built.robot)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["failure_reason"] == "interrupted" and not summary["success"]
