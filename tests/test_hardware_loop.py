@@ -150,7 +150,16 @@ def test_losing_the_arm_trips_the_watchdog(how):
     assert len(result.trace["t"]) == round(summary["failure_time"] / PERIOD) + 1
 
 
-def test_ctrl_c_holds_and_records_the_interruption(tmp_path):
+@pytest.fixture
+def sigint_raises_keyboard_interrupt():
+    """A process started in the background (e.g. CI under nohup) inherits SIGINT ignored, and
+    Python then installs no KeyboardInterrupt handler: install it, as an interactive shell has it."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_holds_and_records_the_interruption(tmp_path, sigint_raises_keyboard_interrupt):
     s = helix(5.0)
     with emulated_arm(s, "lcm", start=False) as arm:
         built = build_diagram(s, transport=arm.transport)
