@@ -14,7 +14,11 @@ mode: hardware
 q_initial: [0.08, 0, 0, -0.2]
 trajectory:
   shape: spherical_helix
-  duration: 10.0
+  # 20 s (the paper gives no duration). At 10 s the fastest turn is marginal when the emulator
+  # shares this Python process (--emulate): GIL latency spikes of ~10 ms let the stiff loop
+  # (Kp = 20000) reach the 200 N winch tension limit in some runs; in its own process
+  # (drake-cable emulate ... --transport serial) the 10 s helix tracks within 13 mm.
+  duration: 20.0
   radius: 0.06
   height: 0.012
   turns: 3

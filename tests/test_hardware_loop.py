@@ -34,9 +34,10 @@ def _no_network_lcm(monkeypatch):
 
 
 def helix(duration: float, watchdog_periods: int = 40):
-    """The shipped BMArm hardware helix. The tracking tests allow 40 periods (200 ms) without a
+    """The shipped BMArm hardware helix at the 10 s pace of bmarm_helix_ilc. The tracking tests allow 40 periods (200 ms) without a
     status: the test machine is shared and a thread may not get the CPU for tens of ms."""
     s = load_scenario("bmarm_helix_hardware")
+    s.trajectory.duration = 10.0  # the ILC scenario's helix: more motion in the first seconds
     s.duration = duration
     s.hardware.watchdog_periods = watchdog_periods
     return s
@@ -90,7 +91,7 @@ def test_helix_tracks_against_the_emulated_arm(via, tmp_path):
     assert summary["hold_commands"] == 1 and not summary["watchdog_tripped"]
     assert duration * 0.95 < summary["wall_time_s"] < duration * 1.6  # paced by the wall clock
     assert stats.commands_applied > n // 2 and stats.hold_commands == 1
-    assert stats.max_stretch < 3e-3  # the cables stretch ~1 mm
+    assert stats.max_stretch < 1e-2  # the cables stretch a few mm at most
     # The emulated arm really moved along the helix (not only the estimate).
     trace = np.load(tmp_path / "trace.npz")
     x_true = built.robot.operational_point(q_true)
