@@ -65,8 +65,43 @@ def bench_model(robots=ROBOTS, repeats: int = 2000) -> list[dict]:
                 out.Eval(ctx)
 
             row[f"cable_force_{mode}"] = stats_us(time_calls(call, repeats))
+        for mode in ("spatial", "generalized"):
+            row[f"plant_step_{mode}"] = stats_us(
+                _plant_step_times(robot, mode, chunks=max(repeats // 100, 5))
+            )
         rows.append(row)
     return rows
+
+
+def _plant_step_times(robot, force_mode: str, chunks: int, steps: int = 100) -> np.ndarray:
+    """Seconds per 1 ms RK2 step of the simulated plant with its cable system (the scenarios'
+    integration), held at the static actuation of q_initial: ``chunks`` samples, each the
+    mean over ``steps`` steps."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from drake_cable.model.statics import minimum_norm_actuation
+    from drake_cable.systems.robot_plant import add_cable_robot
+
+    builder = DiagramBuilder()
+    systems = add_cable_robot(builder, robot, force_mode=force_mode)
+    source = builder.AddSystem(ConstantVectorSource(minimum_norm_actuation(robot, robot.q_initial)))
+    builder.Connect(source.get_output_port(), systems.actuation.GetInputPort("actuation"))
+    simulator = Simulator(builder.Build())
+    config = SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=1e-3, use_error_control=False)
+    ApplySimulatorConfig(config, simulator)
+    plant_context = systems.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    systems.plant.SetPositions(plant_context, robot.info.to_drake_q(robot.q_initial))
+    simulator.Initialize()
+    simulator.AdvanceTo(0.05)  # warm-up
+    out = np.empty(chunks)
+    for i in range(chunks):
+        t_end = simulator.get_context().get_time() + steps * 1e-3
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(t_end)
+        out[i] = (time.perf_counter() - t0) / steps
+    return out
 
 
 def format_table(rows: list[dict], title: str, unit: str = "µs") -> str:

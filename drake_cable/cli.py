@@ -45,7 +45,12 @@ def _cmd_bench(args) -> int:
     if args.what == "model":
         repeats = args.repeats or 2000
         rows = bench.bench_model(repeats=repeats)
-        print(bench.format_table(rows, f"model terms per control tick ({repeats} calls, random states)"))
+        print(
+            bench.format_table(
+                rows,
+                f"model terms per control tick, cable force system ({repeats} calls, random states), one 1 ms RK2 plant step (static hold)",
+            )
+        )
         return 0
     if args.what == "ilc":
         rollouts = args.repeats or 8

@@ -113,7 +113,8 @@ class SimulationConfig:
         plant_time_step: 0 for a continuous plant integrated by ``integration_scheme`` with a
             fixed ``max_step_size``; > 0 for a discrete plant with that step. Both ≤ 1 ms
             (5 ms steps diverge with SpiderArm's light wrist links).
-        force_mode: how the cable system applies tensions (``spatial`` or ``generalized``).
+        force_mode: how the cable system applies tensions (``generalized``, the default, or
+            ``spatial``; see :class:`~drake_cable.systems.cable_actuation.CableActuation`).
 
         max_tracking_error: the run fails when ‖e‖ (position part) exceeds this [m].
     """
@@ -121,7 +122,7 @@ class SimulationConfig:
     plant_time_step: float = 0.0
     integration_scheme: str = "runge_kutta2"
     max_step_size: float = 1e-3
-    force_mode: str = "spatial"
+    force_mode: str = "generalized"
     max_tracking_error: float = 0.5
 
 

@@ -234,6 +234,82 @@ def cable_wrenches_at(
     return _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
 
 
+@njit(cache=True)
+def _project_wrenches(W, X, group_on_path, a, o, revolute):
+    """(n,) generalized forces Σ_g J_gᵀ W_g of per-group wrenches W (about the group bodies'
+    origins X, world frame), model order: a revolute joint k (world axis a_k through o_k) gets
+    a_k · (M_g + (p_g − o_k) × F_g), a prismatic one a_k · F_g, from every group on its subtree."""
+    n = a.shape[0]
+    tau = np.zeros(n)
+    for g in range(W.shape[0]):
+        M0, M1, M2 = W[g, 0], W[g, 1], W[g, 2]
+        F0, F1, F2 = W[g, 3], W[g, 4], W[g, 5]
+        if M0 == 0.0 and M1 == 0.0 and M2 == 0.0 and F0 == 0.0 and F1 == 0.0 and F2 == 0.0:
+            continue
+        for k in range(n):
+            if not group_on_path[g, k]:
+                continue
+            if revolute[k]:
+                r0, r1, r2 = X[g, 0, 3] - o[k, 0], X[g, 1, 3] - o[k, 1], X[g, 2, 3] - o[k, 2]
+                t0 = M0 + r1 * F2 - r2 * F1
+                t1 = M1 + r2 * F0 - r0 * F2
+                t2 = M2 + r0 * F1 - r1 * F0
+                tau[k] += a[k, 0] * t0 + a[k, 1] * t1 + a[k, 2] * t2
+            else:
+                tau[k] += a[k, 0] * F0 + a[k, 1] * F1 + a[k, 2] * F2
+    return tau
+
+
+@njit(cache=True)
+def cable_generalized_forces_at(
+    q,
+    order,
+    parent,
+    location,
+    axis,
+    revolute,
+    group_joint,
+    group_on_path,
+    point_group,
+    point_local,
+    point_fixed,
+    pulley_slot,
+    pulley_next,
+    pulley_F,
+    pulley_axis,
+    pulley_R,
+    pulley_cable,
+    seg_start,
+    seg_end,
+    seg_cable,
+    m,
+    tensions,
+):
+    """One call from q (model order) to the generalized force −Lᵀf of the cables (model
+    order, f ≤ 0 and NaN dropped), without a Jacobian: the per-body wrenches of
+    ``cable_wrenches_at`` projected on the joint axes (``_project_wrenches``)."""
+    R, p, a, o = joint_kinematics(q, order, parent, location, axis, revolute)
+    X = body_poses(R, p, group_joint)
+    P, u, _, _ = _cable_geometry(
+        X,
+        point_group,
+        point_local,
+        point_fixed,
+        pulley_slot,
+        pulley_next,
+        pulley_F,
+        pulley_axis,
+        pulley_R,
+        pulley_cable,
+        seg_start,
+        seg_end,
+        seg_cable,
+        m,
+    )
+    W = _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
+    return _project_wrenches(W, X, group_on_path, a, o, revolute)
+
+
 @dataclass
 class CableState:
     """Cable kinematics at one configuration (Drake velocity order).
@@ -401,6 +477,32 @@ class CableRouting:
             q,
             *kinematics,
             group_joint,
+            self._point_group,
+            self._point_local,
+            self._point_fixed,
+            self._pulley_slot,
+            self._pulley_next,
+            self._pulley_F,
+            self._pulley_axis,
+            self._pulley_R,
+            self._pulley_cable,
+            self.segment_start_index,
+            self.segment_end_index,
+            self.segment_cable,
+            self.m,
+            tensions,
+        )
+
+    def generalized_forces_at(
+        self, q: np.ndarray, kinematics: tuple, group_joint: np.ndarray, group_on_path: np.ndarray, tensions
+    ) -> np.ndarray:
+        """−Lᵀf (model order) from q (model order) and the robot's kinematic tables
+        (``CableRobot._kin``, ``_group_joint``, ``_group_on_path``), without a plant context."""
+        return cable_generalized_forces_at(
+            q,
+            *kinematics,
+            group_joint,
+            group_on_path,
             self._point_group,
             self._point_local,
             self._point_fixed,

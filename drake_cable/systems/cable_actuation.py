@@ -7,16 +7,19 @@ Inputs:
     ``plant_state``: the plant's state [q; v] in Drake order (connect ``plant.get_state_output_port()``).
     ``actuation``: a = [f (m cable tensions, N); τ (p joint efforts)], model order.
 Outputs:
-    ``spatial_forces``: list of ``ExternallyAppliedSpatialForce`` (``force_mode="spatial"``):
-        the cable tensions summed into one wrench per body, about the body origin.
-    ``generalized_forces``: (nv,) Drake order. ``force_mode="spatial"``: A τ only;
-        ``force_mode="generalized"``: −Lᵀ f + A τ.
+    ``generalized_forces``: (nv,) Drake order. ``force_mode="generalized"`` (default):
+        −Lᵀ f + A τ; ``force_mode="spatial"``: A τ only.
+    ``spatial_forces``: list of ``ExternallyAppliedSpatialForce`` (``force_mode="spatial"``; empty
+        otherwise): the cable tensions summed into one wrench per body, about the body origin.
 
 Tensions below zero are clamped to zero (cables pull only); non-finite actuation is replaced
 by zero so that a broken command can never inject NaN into the plant.
 
-The two force modes apply the same generalised force (tested); ``spatial`` needs only body
-poses, ``generalized`` needs the cable Jacobian too and is slower (``drake-cable bench model``).
+Both modes start from the same compiled kernel (forward kinematics, cable geometry, one wrench
+per body); ``generalized`` projects the wrenches on the joint axes (no Jacobian is formed, and
+the plant sees one vector), ``spatial`` hands the wrenches to the plant. They apply the same
+generalised force (tested to 1e-10); a 1 ms plant step costs 14-23 % less in ``generalized``
+mode (``drake-cable bench model``, ``plant_step_*``), so it is the default.
 """
 
 from __future__ import annotations
@@ -36,18 +39,19 @@ _ZERO3 = np.zeros(3)
 class CableActuation(LeafSystem):
     """Applies −Lᵀ f + A τ to a plant built from ``robot``'s model (see module docstring)."""
 
-    def __init__(self, robot: CableRobot, force_mode: str = "spatial"):
+    def __init__(self, robot: CableRobot, force_mode: str = "generalized"):
         super().__init__()
         if force_mode not in FORCE_MODES:
             raise ValueError(f"force_mode must be one of {FORCE_MODES}, got {force_mode!r}")
-        # Kinematics run on the robot's own plant with a private context; the simulated plant
-        # is built from the same model, so their coordinates coincide.
+        # The simulated plant is built from the robot's model, so its coordinates coincide with
+        # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics.
         self._plant = robot.plant
-        self._ctx = self._plant.CreateDefaultContext()
         self._routing = robot.cables
         # Compiled kinematics of the robot's joint tree (model order) for the cable geometry.
         self._kinematics = robot._kin
         self._group_joint = robot._group_joint
+        self._group_on_path = robot._group_on_path
+        self._v_index = np.asarray(robot.info.v_index)
         self._q_index = None if robot.info.identity else robot.info.q_index
         self._forces = []  # one force per body carrying attachments, updated in place
         for body in robot.cables.group_bodies:
@@ -77,11 +81,6 @@ class CableActuation(LeafSystem):
             "generalized_forces", BasicVector(nv), self._calc_generalized, prerequisites_of_calc=prerequisites
         )
 
-    def _tensions_and_efforts(self, context) -> tuple[np.ndarray, np.ndarray]:
-        a = self._actuation.Eval(context)
-        a = np.where(np.isfinite(a), a, 0.0)
-        return np.maximum(a[: self._m], 0.0), a[self._m :]
-
     def _calc_spatial(self, context, output) -> None:
         if self._mode != "spatial":
             output.set_value([])
@@ -97,11 +96,16 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        f, tau = self._tensions_and_efforts(context)
-        gen = self._A_drake @ tau
+        a = self._actuation.Eval(context)
+        tau = a[self._m :]
+        gen = self._A_drake @ np.where(np.isfinite(tau), tau, 0.0)
         if self._mode == "generalized":
-            x = self._state.Eval(context)
-            self._plant.SetPositions(self._ctx, x[: self._nq])
-            L = self._routing.jacobian(self._ctx)
-            gen = gen - L.T @ f
+            q = self._state.Eval(context)[: self._nq]
+            if self._q_index is not None:
+                q = q[self._q_index]
+            # −Lᵀf in model order (the kernel drops f <= 0 and NaN), scattered to Drake's order
+            cable = self._routing.generalized_forces_at(
+                q, self._kinematics, self._group_joint, self._group_on_path, a[: self._m]
+            )
+            gen[self._v_index] += cable
         output.SetFromVector(gen)

@@ -28,7 +28,7 @@ def add_cable_robot(
     robot: CableRobot,
     *,
     time_step: float = 0.0,
-    force_mode: str = "spatial",
+    force_mode: str = "generalized",
     name: str | None = None,
 ) -> CableRobotSystems:
     """Add a plant built from ``robot``'s model and a :class:`CableActuation` feeding it.
@@ -37,7 +37,7 @@ def add_cable_robot(
         builder: the diagram builder.
         robot: the robot (its own plant stays private; a fresh plant is built for simulation).
         time_step: 0 for a continuous plant, else the discrete plant's step [s] (≤ 1 ms).
-        force_mode: ``"spatial"`` or ``"generalized"`` (see :class:`CableActuation`).
+        force_mode: ``"generalized"`` (default) or ``"spatial"`` (see :class:`CableActuation`).
         name: prefix of the systems' names (default: the robot's name).
     """
     name = name or robot.name
@@ -47,7 +47,10 @@ def add_cable_robot(
     actuation = builder.AddSystem(CableActuation(robot, force_mode=force_mode))
     actuation.set_name(f"{name}.cables")
     builder.Connect(plant.get_state_output_port(), actuation.GetInputPort("plant_state"))
-    builder.Connect(actuation.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+    if force_mode == "spatial":  # in generalized mode the list would always be empty
+        builder.Connect(
+            actuation.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port()
+        )
     builder.Connect(
         actuation.GetOutputPort("generalized_forces"), plant.get_applied_generalized_force_input_port()
     )
