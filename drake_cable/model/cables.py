@@ -188,50 +188,24 @@ def _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, 
 
 
 @njit(cache=True)
-def cable_wrenches_at(
-    q,
-    order,
-    parent,
-    location,
-    axis,
-    revolute,
-    group_joint,
-    point_group,
-    point_local,
-    point_fixed,
-    pulley_slot,
-    pulley_next,
-    pulley_F,
-    pulley_axis,
-    pulley_R,
-    pulley_cable,
-    seg_start,
-    seg_end,
-    seg_cable,
-    m,
-    tensions,
-):
+def _wrenches_and_joint_frames(q, kinematics, group_joint, tables, tensions):
+    """From q (model order): the per-group cable wrenches W (see ``_cable_wrenches``), the group
+    poses X and the joints' world axes a and points o. ``kinematics`` is ``CableRobot._kin``,
+    ``tables`` is ``CableRouting._tables``."""
+    order, parent, location, axis, revolute = kinematics
+    R, p, a, o = joint_kinematics(q, order, parent, location, axis, revolute)
+    X = body_poses(R, p, group_joint)
+    P, u, _, _ = _cable_geometry(X, *tables)
+    point_group, seg_start, seg_end, seg_cable = tables[0], tables[9], tables[10], tables[11]
+    W = _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
+    return W, X, a, o
+
+
+@njit(cache=True)
+def cable_wrenches_at(q, kinematics, group_joint, tables, tensions):
     """One call from q (model order) to the per-body cable wrenches (see ``_cable_wrenches``):
     compiled forward kinematics, cable geometry and wrench accumulation."""
-    R, p, _, _ = joint_kinematics(q, order, parent, location, axis, revolute)
-    X = body_poses(R, p, group_joint)
-    P, u, _, _ = _cable_geometry(
-        X,
-        point_group,
-        point_local,
-        point_fixed,
-        pulley_slot,
-        pulley_next,
-        pulley_F,
-        pulley_axis,
-        pulley_R,
-        pulley_cable,
-        seg_start,
-        seg_end,
-        seg_cable,
-        m,
-    )
-    return _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
+    return _wrenches_and_joint_frames(q, kinematics, group_joint, tables, tensions)[0]
 
 
 @njit(cache=True)
@@ -261,53 +235,12 @@ def _project_wrenches(W, X, group_on_path, a, o, revolute):
 
 
 @njit(cache=True)
-def cable_generalized_forces_at(
-    q,
-    order,
-    parent,
-    location,
-    axis,
-    revolute,
-    group_joint,
-    group_on_path,
-    point_group,
-    point_local,
-    point_fixed,
-    pulley_slot,
-    pulley_next,
-    pulley_F,
-    pulley_axis,
-    pulley_R,
-    pulley_cable,
-    seg_start,
-    seg_end,
-    seg_cable,
-    m,
-    tensions,
-):
+def cable_generalized_forces_at(q, kinematics, group_joint, group_on_path, tables, tensions):
     """One call from q (model order) to the generalized force −Lᵀf of the cables (model
     order, f ≤ 0 and NaN dropped), without a Jacobian: the per-body wrenches of
     ``cable_wrenches_at`` projected on the joint axes (``_project_wrenches``)."""
-    R, p, a, o = joint_kinematics(q, order, parent, location, axis, revolute)
-    X = body_poses(R, p, group_joint)
-    P, u, _, _ = _cable_geometry(
-        X,
-        point_group,
-        point_local,
-        point_fixed,
-        pulley_slot,
-        pulley_next,
-        pulley_F,
-        pulley_axis,
-        pulley_R,
-        pulley_cable,
-        seg_start,
-        seg_end,
-        seg_cable,
-        m,
-    )
-    W = _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X)
-    return _project_wrenches(W, X, group_on_path, a, o, revolute)
+    W, X, a, o = _wrenches_and_joint_frames(q, kinematics, group_joint, tables, tensions)
+    return _project_wrenches(W, X, group_on_path, a, o, kinematics[4])
 
 
 @dataclass
@@ -390,6 +323,23 @@ class CableRouting:
         self._pulley_axis = np.array(pulley_axis, dtype=float).reshape(-1, 3)
         self._pulley_R = np.array(pulley_R, dtype=float)
         self._pulley_cable = np.array(pulley_cable, dtype=np.int64)
+        # The routing tables in the order the compiled kernels unpack them (``_geometry``,
+        # ``_wrenches_and_joint_frames``).
+        self._tables = (
+            self._point_group,
+            self._point_local,
+            self._point_fixed,
+            self._pulley_slot,
+            self._pulley_next,
+            self._pulley_F,
+            self._pulley_axis,
+            self._pulley_R,
+            self._pulley_cable,
+            self.segment_start_index,
+            self.segment_end_index,
+            self.segment_cable,
+            self.m,
+        )
         self._world = self.plant.world_frame()
         self._jacobian_buffer = np.zeros((self.n_points, 3, self.nv))  # world/pulley rows stay 0
 
@@ -425,22 +375,7 @@ class CableRouting:
         return np.array([b.EvalPoseInWorld(context).GetAsMatrix34() for b in self.group_bodies])
 
     def _geometry(self, X: np.ndarray):
-        return _cable_geometry(
-            X,
-            self._point_group,
-            self._point_local,
-            self._point_fixed,
-            self._pulley_slot,
-            self._pulley_next,
-            self._pulley_F,
-            self._pulley_axis,
-            self._pulley_R,
-            self._pulley_cable,
-            self.segment_start_index,
-            self.segment_end_index,
-            self.segment_cable,
-            self.m,
-        )
+        return _cable_geometry(X, *self._tables)
 
     def _point_jacobians(self, context, out: np.ndarray) -> np.ndarray:
         """Fill ``out`` (N, 3, nv) with the body points' Jacobians (other rows untouched)."""
@@ -473,51 +408,14 @@ class CableRouting:
     def wrenches_at(self, q: np.ndarray, kinematics: tuple, group_joint: np.ndarray, tensions) -> np.ndarray:
         """As :meth:`body_wrenches`, from q (model order) and the robot's kinematic tables
         (``CableRobot._kin``, ``_group_joint``), without a plant context."""
-        return cable_wrenches_at(
-            q,
-            *kinematics,
-            group_joint,
-            self._point_group,
-            self._point_local,
-            self._point_fixed,
-            self._pulley_slot,
-            self._pulley_next,
-            self._pulley_F,
-            self._pulley_axis,
-            self._pulley_R,
-            self._pulley_cable,
-            self.segment_start_index,
-            self.segment_end_index,
-            self.segment_cable,
-            self.m,
-            tensions,
-        )
+        return cable_wrenches_at(q, kinematics, group_joint, self._tables, tensions)
 
     def generalized_forces_at(
         self, q: np.ndarray, kinematics: tuple, group_joint: np.ndarray, group_on_path: np.ndarray, tensions
     ) -> np.ndarray:
         """−Lᵀf (model order) from q (model order) and the robot's kinematic tables
         (``CableRobot._kin``, ``_group_joint``, ``_group_on_path``), without a plant context."""
-        return cable_generalized_forces_at(
-            q,
-            *kinematics,
-            group_joint,
-            group_on_path,
-            self._point_group,
-            self._point_local,
-            self._point_fixed,
-            self._pulley_slot,
-            self._pulley_next,
-            self._pulley_F,
-            self._pulley_axis,
-            self._pulley_R,
-            self._pulley_cable,
-            self.segment_start_index,
-            self.segment_end_index,
-            self.segment_cable,
-            self.m,
-            tensions,
-        )
+        return cable_generalized_forces_at(q, kinematics, group_joint, group_on_path, self._tables, tensions)
 
     def body_wrenches(self, context, tensions: np.ndarray) -> np.ndarray:
         """(n_groups, 6) wrenches [torque; force] of the tensions about each body origin
