@@ -25,15 +25,39 @@ mode (``drake-cable bench model``, ``plant_step_*``), so it is the default.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_cable.model.cables import cable_generalized_forces_at
 from drake_cable.model.robot import CableRobot
 
 FORCE_MODES = ("spatial", "generalized")
 _ZERO3 = np.zeros(3)
+
+
+@njit(cache=True)
+def _applied_generalized_forces(
+    x, q_index, v_index, actuated_v, m, a, with_cables, kinematics, group_joint, group_on_path, tables
+):
+    """(nv,) generalized force in Drake's velocity order from the plant state x (Drake order)
+    and a = [f; τ] (model order): −Lᵀf if ``with_cables`` (model coordinate i is Drake position
+    q_index[i] and velocity v_index[i]), plus the finite efforts τ_k on Drake velocities
+    actuated_v[k]."""
+    gen = np.zeros(v_index.shape[0])
+    if with_cables:
+        q = np.empty(q_index.shape[0])
+        for i in range(q_index.shape[0]):
+            q[i] = x[q_index[i]]
+        cable = cable_generalized_forces_at(q, kinematics, group_joint, group_on_path, tables, a[:m])
+        for i in range(v_index.shape[0]):
+            gen[v_index[i]] += cable[i]
+    for k in range(actuated_v.shape[0]):
+        if np.isfinite(a[m + k]):
+            gen[actuated_v[k]] += a[m + k]
+    return gen
 
 
 class CableActuation(LeafSystem):
@@ -51,8 +75,11 @@ class CableActuation(LeafSystem):
         self._kinematics = robot._kin
         self._group_joint = robot._group_joint
         self._group_on_path = robot._group_on_path
-        self._v_index = np.asarray(robot.info.v_index)
+        self._v_index = np.asarray(robot.info.v_index, dtype=np.int64)
         self._q_index = None if robot.info.identity else robot.info.q_index
+        self._q_index_all = np.asarray(robot.info.q_index, dtype=np.int64)
+        self._no_state = np.zeros(0)  # spatial mode: A τ does not depend on the state
+        self._actuated_v = self._v_index[np.asarray(robot.actuated_coordinates, dtype=np.int64)]
         self._forces = []  # one force per body carrying attachments, updated in place
         for body in robot.cables.group_bodies:
             esf = ExternallyAppliedSpatialForce()
@@ -63,8 +90,6 @@ class CableActuation(LeafSystem):
         self._m = robot.m
         self._nq = self._plant.num_positions()
         nv = self._plant.num_velocities()
-        self._A_drake = np.zeros((nv, robot.p))
-        self._A_drake[robot.info.v_index[robot.actuated_coordinates], np.arange(robot.p)] = 1.0
         self._state = self.DeclareVectorInputPort("plant_state", self._nq + nv)
         self._actuation = self.DeclareVectorInputPort("actuation", robot.m + robot.p)
         self.DeclareAbstractOutputPort(
@@ -96,16 +121,19 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        a = self._actuation.Eval(context)
-        tau = a[self._m :]
-        gen = self._A_drake @ np.where(np.isfinite(tau), tau, 0.0)
-        if self._mode == "generalized":
-            q = self._state.Eval(context)[: self._nq]
-            if self._q_index is not None:
-                q = q[self._q_index]
-            # −Lᵀf in model order (the kernel drops f <= 0 and NaN), scattered to Drake's order
-            cable = self._routing.generalized_forces_at(
-                q, self._kinematics, self._group_joint, self._group_on_path, a[: self._m]
+        with_cables = self._mode == "generalized"
+        output.SetFromVector(
+            _applied_generalized_forces(
+                self._state.Eval(context) if with_cables else self._no_state,
+                self._q_index_all,
+                self._v_index,
+                self._actuated_v,
+                self._m,
+                self._actuation.Eval(context),
+                with_cables,
+                self._kinematics,
+                self._group_joint,
+                self._group_on_path,
+                self._routing._tables,
             )
-            gen[self._v_index] += cable
-        output.SetFromVector(gen)
+        )
