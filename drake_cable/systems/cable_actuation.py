@@ -18,7 +18,7 @@ by zero so that a broken command can never inject NaN into the plant.
 Both modes start from the same compiled kernel (forward kinematics, cable geometry, one wrench
 per body); ``generalized`` projects the wrenches on the joint axes (no Jacobian is formed, and
 the plant sees one vector), ``spatial`` hands the wrenches to the plant. They apply the same
-generalised force (tested to 1e-10); a 1 ms plant step costs about 20 % less in ``generalized``
+generalised force (tested to 1e-10); a 1 ms plant step costs 22-51 % less in ``generalized``
 mode (``drake-cable bench model``, ``plant_step_*``), so it is the default.
 """
 
