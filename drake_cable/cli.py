@@ -113,9 +113,9 @@ def _cmd_run(args) -> int:
     from pathlib import Path
 
     from drake_cable.runner import run_scenario
-    from drake_cable.scenario import load_scenario
+    from drake_cable.scenario import apply_overrides, load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = apply_overrides(load_scenario(args.scenario), args.set)
     if args.duration is not None:
         if not args.duration > 0:
             raise DrakeCableError(f"--duration must be positive, got {args.duration}")
@@ -202,9 +202,9 @@ def _cmd_ilc(args) -> int:
     from pathlib import Path
 
     from drake_cable.learning.ilc import run_ilc
-    from drake_cable.scenario import load_scenario
+    from drake_cable.scenario import apply_overrides, load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = apply_overrides(load_scenario(args.scenario), args.set)
     if args.duration is not None:
         scenario.duration = args.duration
     if args.iterations is not None:
@@ -241,6 +241,7 @@ def _cmd_study(args) -> int:
         workers=args.workers,
         address=args.scheduler,
         progress=not args.no_progress and sys.stderr.isatty(),
+        overrides=args.set,
     )
     for row in rows:
         b, a = row["before"]["status"], row["after"]["status"]
@@ -262,6 +263,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
     p.add_argument("--duration", type=float, help="override the run duration [s]")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario setting (dotted key, YAML value), e.g. --set theta.beta=0.01 "
+        "--set controller.avoidance_form=caspr; repeatable",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     link = p.add_mutually_exclusive_group()
     link.add_argument(
@@ -296,6 +305,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--iterations", type=int, help="override the optimiser's iterations (quick runs)")
     p.add_argument("--duration", type=float, help="override the trajectory run duration [s]")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario setting (dotted key, YAML value), e.g. --set theta.beta=0.01 "
+        "--set controller.avoidance_form=caspr; repeatable",
+    )
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_ilc)
 
@@ -306,6 +323,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", choices=["serial", "process", "dask"])
     p.add_argument("--workers", type=int)
     p.add_argument("--scheduler", help="dask: an existing scheduler address")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a setting of every case's scenario, e.g. --set controller.avoidance_form=caspr",
+    )
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_study)
 

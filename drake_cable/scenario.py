@@ -259,6 +259,33 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     return scenario
 
 
+def apply_overrides(s: Scenario, overrides: list[str]) -> Scenario:
+    """A copy of ``s`` with ``KEY=VALUE`` settings applied, KEY a dotted path into the scenario
+    file's fields and VALUE in YAML (``controller.avoidance_form=caspr``, ``theta.beta=0.01``,
+    ``controller.kp=[100]``). The result is checked like a loaded file; a bad key or value raises
+    a :class:`ScenarioError` that names the override."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        parts = key.strip().split(".")
+        if not sep or not all(parts):
+            raise ScenarioError(f"override {item!r}: expected KEY=VALUE, e.g. theta.beta=0.01")
+        try:
+            nested = yaml.safe_load(value) if value.strip() else None
+        except yaml.YAMLError as exc:
+            raise ScenarioError(f"override {item!r}: the value is not YAML ({exc})") from None
+        for part in reversed(parts):
+            nested = {part: nested}
+        try:
+            s = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(nested), defaults=s)
+        except Exception as exc:  # yaml_load_typed raises RuntimeError/ValueError/TypeError
+            raise ScenarioError(f"override {item!r}: {exc}") from None
+    check_scenario(s, s.source or s.name)
+    return s
+
+
 def check_scenario(s: Scenario, source: str | None = None) -> None:
     """Value checks that the typed loader cannot do. Raises ScenarioError naming the field."""
     where = source or s.source or s.name or "<scenario>"
@@ -296,6 +323,7 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
         fail("simulation.force_mode", f"must be spatial or generalized, got {sim.force_mode!r}")
     if not sim.max_tracking_error > 0:
         fail("simulation.max_tracking_error", "must be positive")
+    from drake_cable.control.avoidance import AVOIDANCE_FORMS
     from drake_cable.control.solvers import SOLVERS
     from drake_cable.learning.executors import EXECUTORS
     from drake_cable.learning.performance import NORMALIZATIONS
@@ -319,6 +347,11 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
 
     if c.solver not in SOLVERS:
         fail("controller.solver", f"unknown solver {c.solver!r} (known: {', '.join(SOLVERS)})")
+    if c.avoidance_form not in AVOIDANCE_FORMS:
+        fail(
+            "controller.avoidance_form",
+            f"unknown form {c.avoidance_form!r} (known: {', '.join(AVOIDANCE_FORMS)})",
+        )
 
     # hardware mode (the section is checked in every mode, so a typo never waits for a lab day;
     # the event timing against the control period only in mode hardware)

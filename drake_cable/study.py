@@ -88,9 +88,10 @@ def load_study(path: str | Path) -> StudySettings:
     return study
 
 
-def case_scenario(study: StudySettings, case: StudyCase, quick: bool):
-    """The scenario of one case (base scenario + overrides + noisy feedback + ILC budget)."""
-    from drake_cable.scenario import check_scenario, load_scenario
+def case_scenario(study: StudySettings, case: StudyCase, quick: bool, overrides: list[str] | None = None):
+    """The scenario of one case (base scenario + the case's changes + noisy feedback + ILC
+    budget), then ``overrides`` (``KEY=VALUE``, see :func:`drake_cable.scenario.apply_overrides`)."""
+    from drake_cable.scenario import apply_overrides, check_scenario, load_scenario
 
     s = load_scenario(case.scenario)
     s.name = case.name
@@ -109,7 +110,7 @@ def case_scenario(study: StudySettings, case: StudyCase, quick: bool):
     if quick:
         s.duration = min(study.quick_duration, s.trajectory.duration)
     check_scenario(s)
-    return s
+    return apply_overrides(s, overrides) if overrides else s
 
 
 def _run_columns(summary: dict | None, full: dict | None) -> dict:
@@ -134,11 +135,13 @@ def run_study(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = False,
+    overrides: list[str] | None = None,
 ) -> list[dict]:
     """Run every case of the study (see the module docstring); returns the table rows.
 
     Each case runs in ``DIR/<case>/``; running the study again continues interrupted cases
-    and reuses finished ones (nothing is recomputed).
+    and reuses finished ones (nothing is recomputed; a case folder of other settings is an
+    error). ``overrides`` apply to every case's scenario (e.g. ``controller.avoidance_form=caspr``).
     """
     from drake_cable.learning.ilc import run_ilc
 
@@ -147,7 +150,7 @@ def run_study(
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for case in study.cases:
-        scenario = case_scenario(study, case, quick)
+        scenario = case_scenario(study, case, quick, overrides)
         case_dir = out / case.name
         t0 = time.perf_counter()
         try:
@@ -165,7 +168,7 @@ def run_study(
         except DrakeCableError as exc:
             report, error = None, str(exc)
         rows.append(_row(case, report, error, case_dir, time.perf_counter() - t0))
-        write_tables(out, rows, study, quick)
+        write_tables(out, rows, study, quick, overrides)
     return rows
 
 
@@ -270,7 +273,9 @@ def _paper_cells(row: dict) -> list[str]:
     ]
 
 
-def write_tables(out: Path, rows: list[dict], study: StudySettings, quick: bool) -> None:
+def write_tables(
+    out: Path, rows: list[dict], study: StudySettings, quick: bool, overrides: list[str] | None = None
+) -> None:
     """DIR/table4.csv (ours and the paper's rows) and DIR/table4.md (side by side)."""
     lines = [",".join(["source", *COLUMNS])]
     for row in rows:
@@ -287,7 +292,8 @@ def write_tables(out: Path, rows: list[dict], study: StudySettings, quick: bool)
         f"Feedback: {study.feedback.mode}, cable-length noise σ = {study.feedback.length_noise * 1e3:g} mm; "
         f"ILC: pattern search, {study.quick_iterations if quick else study.ilc_iterations} iteration(s), "
         f"normalisation {study.normalization}. RMSE in m, forces in N. Paper rows follow ours; the paper's "
-        "'Net' time is undefined there and shown in the ILC-wall column.",
+        "'Net' time is undefined there and shown in the ILC-wall column."
+        + (f" Overrides: {', '.join(overrides)}." if overrides else ""),
         "",
         "| " + " | ".join(header) + " |",
         "|" + "---|" * len(header),

@@ -4,7 +4,7 @@ differences, the segment distance and the combination."""
 import numpy as np
 import pytest
 
-from drake_cable.control.avoidance import AvoidanceResult, combine, sigmoid_weight
+from drake_cable.control.avoidance import AvoidanceResult, avoiding_acceleration, combine, sigmoid_weight
 from drake_cable.control.interference import InterferenceAvoidance, InterferenceSettings
 from drake_cable.control.joint_limits import JointLimitAvoidance, JointLimitSettings
 from drake_cable.control.manipulability import ManipulabilityAvoidance, ManipulabilitySettings
@@ -162,3 +162,14 @@ def test_sigmoid_weight_and_combination():
     a = AvoidanceResult("a", 0.0, np.zeros(2), 1.0, np.array([1.0, 2.0]), False, 0.0, {})
     b = AvoidanceResult("b", 0.0, np.zeros(2), 0.5, np.array([2.0, -2.0]), False, 0.0, {})
     np.testing.assert_allclose(combine([a, b], 2), [2.0, 1.0])
+    np.testing.assert_allclose(combine([a, b], 2, "caspr"), [1.0, 0.5])  # CASPR divides by n
+
+
+def test_avoiding_acceleration_forms():
+    grad, v = np.array([1.0, -2.0]), np.array([0.5, 0.5])
+    # paper: (k1 ∇h − q̇)/T_s; CASPR: k1 (∇h − q̇)/T_s
+    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01), [950.0, -2050.0])
+    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01, "caspr"), [500.0, -2500.0])
+    np.testing.assert_allclose(
+        avoiding_acceleration(grad, v, 1.0, 0.01, "caspr"), avoiding_acceleration(grad, v, 1.0, 0.01)
+    )

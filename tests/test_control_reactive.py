@@ -147,8 +147,35 @@ def test_bad_settings_raise_value_errors(robots):
         ReactiveLaw(robots["bmarm"], ControllerSettings(kp=[1, 2]))
     with pytest.raises(ValueError, match="unknown QP solver"):
         ReactiveLaw(robots["bmarm"], ControllerSettings(solver="gurobi"))
+    with pytest.raises(ValueError, match="avoidance_form must be one of paper, caspr"):
+        ReactiveLaw(robots["bmarm"], ControllerSettings(avoidance_form="matlab"))
     with pytest.raises(ValueError, match="has no segment"):
         ReactiveLaw(
             robots["bmarm"],
             ControllerSettings(interference=InterferenceSettings(enabled=True, cable_bodies=["hand"])),
         )
+
+
+def test_caspr_form_divides_the_avoiding_acceleration_by_n(robots):
+    """With k1 = 1 CASPR's form differs from the paper's only by q̈_A / n: the QP's linear cost
+    term −(q̈_T + β q̈_A) changes by β (1 − 1/n) q̈_A."""
+    robot = robots["fastkit_planar"]
+    rng = np.random.default_rng(3)
+    q, v, ref = random_tick(robot, rng)
+    beta = 0.1
+    theta = theta_vector(np.zeros(robot.n), 1e-6, beta)
+    out = {}
+    for form in ("paper", "caspr"):
+        s = settings_for("fastkit_planar")
+        s.avoidance_form = form
+        law = ReactiveLaw(robot, s)
+        res = law.step(q, v, ref, theta)
+        assert res.status == OK
+        qdd_A = sum(r.weight * r.qdd for r in res.avoidance)  # each term's q̈_a, k1 = 1: same
+        out[form] = (res.qdd, qdd_A, law.qp.c[: robot.n].copy())
+    np.testing.assert_allclose(out["caspr"][1], out["paper"][1])
+    assert np.abs(out["paper"][1]).max() > 1.0  # the damping term is not negligible here
+    np.testing.assert_allclose(
+        out["caspr"][2] - out["paper"][2], beta * (1 - 1 / robot.n) * out["paper"][1], rtol=1e-9, atol=1e-9
+    )
+    assert not np.allclose(out["caspr"][0], out["paper"][0], atol=1e-6)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import drake_cable as dc
-from drake_cable.scenario import load_scenario, parse_scenario, shipped_scenarios
+from drake_cable.scenario import apply_overrides, load_scenario, parse_scenario, shipped_scenarios
 
 SHIPPED = shipped_scenarios()
 
@@ -46,6 +46,7 @@ def test_table_iii_scenarios_are_shipped():
         ("robot: bmarm\ntheta: {alpha: 0}\n", "theta.alpha"),
         ("robot: bmarm\nsimulation: {max_step_size: 0.005}\n", "5 ms steps diverge"),
         ("robot: bmarm\ncontroller: {solver: cplex}\n", "controller.solver: unknown solver"),
+        ("robot: bmarm\ncontroller: {avoidance_form: matlab}\n", "controller.avoidance_form: unknown form"),
         ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "could not convert"),
     ],
 )
@@ -79,3 +80,27 @@ def test_robot_paths_are_relative_to_the_scenario(tmp_path):
     path.write_text("robot: robot.yaml\ntrajectory: {shape: hold, duration: 0.5}\n")
     s = load_scenario(path)
     assert Path(s.robot_path()) == tmp_path / "robot.yaml"
+
+
+def test_overrides_change_one_field_and_keep_the_rest():
+    s = load_scenario("fastkit_helix")
+    t = apply_overrides(s, ["controller.avoidance_form=caspr", "theta.beta=0.01", "controller.kp=[100]"])
+    assert (t.controller.avoidance_form, t.theta.beta, t.controller.kp) == ("caspr", 0.01, [100.0])
+    assert t.controller.interference.body_pairs == s.controller.interference.body_pairs
+    assert t.controller.rate_hz == s.controller.rate_hz and t.name == s.name
+    assert s.controller.avoidance_form == "paper" and s.theta.beta == 0.1  # the original is kept
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("theta.beta", "expected KEY=VALUE"),
+        ("controler.kp=1", "override 'controler.kp=1': .*controler"),
+        ("theta.beta=fast", "override 'theta.beta=fast'"),
+        ("theta.alpha=-1", "theta.alpha"),
+        ("controller.kp=[1", "not YAML"),
+    ],
+)
+def test_bad_overrides_name_the_override(override, message):
+    with pytest.raises(dc.ScenarioError, match=message):
+        apply_overrides(load_scenario("bmarm_star"), [override])

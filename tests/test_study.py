@@ -5,7 +5,7 @@ import pytest
 
 from drake_cable.runner import run_scenario
 from drake_cable.scenario import load_scenario
-from drake_cable.study import load_study, run_study
+from drake_cable.study import case_scenario, load_study, run_study
 
 
 def test_measured_feedback_tracks_the_bmarm_star_within_twice_the_true_state_rmse():
@@ -87,3 +87,20 @@ cases:
     assert rows[1]["before"]["status"].startswith("Fail (t = ")
     assert rows[1]["after"]["status"].startswith("Fail")
     assert "Fail (t = " in (tmp_path / "out" / "table4.md").read_text()
+
+
+def test_overrides_reach_every_case_and_are_recorded(tmp_path):
+    study = load_study("table4")
+    for case in study.cases:
+        s = case_scenario(study, case, True, ["controller.avoidance_form=caspr"])
+        assert s.controller.avoidance_form == "caspr" and s.feedback.mode == "measured", case.name
+    mini = tmp_path / "mini.yaml"
+    mini.write_text(
+        "name: mini\nquick_duration: 0.2\ncases:\n  - name: one\n    robot_label: BMArm\n"
+        "    trajectory_label: Star\n    scenario: bmarm_star_twisted_avoid\n"
+        "    trajectory: {shape: star, duration: 5.0, plane: xz}\n"
+    )
+    run_study(mini, tmp_path / "out", quick=True, overrides=["controller.avoidance_form=caspr"])
+    assert "Overrides: controller.avoidance_form=caspr." in (tmp_path / "out" / "table4.md").read_text()
+    report = (tmp_path / "out" / "one" / "ilc.json").read_text()
+    assert '"avoidance_form": "caspr"' in report

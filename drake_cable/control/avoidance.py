@@ -10,6 +10,12 @@ Each function h(q) (larger is better) yields
 * a hard velocity-level row ∇h (q̇ + T_s q̈) ≥ ε, active while h ≤ h_min + Δh (the paper's
   hard linear constraint, with q̇ = q̇_p + T_s q̈).
 
+``form="caspr"`` (``ControllerSettings.avoidance_form``) switches the first two to CASPR's
+``ReactiveQPController``: q̈_a = k₁ (∇hᵀ − q̇) / T_s, and q̈_A = (Σ_i w_i q̈_a,i) / n with n the
+number of joints (CASPR divides by n although its comment says "average"). With k₁ = 1 the
+only difference is the 1/n: the −q̇/T_s damping inside q̈_a is n times weaker. The weights,
+triggers and hard rows stay as above (CASPR switches its terms on and off by binary triggers).
+
 The functions are plain objects evaluated on a :class:`~drake_cable.model.robot.TickTerms`,
 free of the systems framework.
 """
@@ -20,6 +26,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+#: The avoiding-acceleration and combination forms (see the module docstring).
+AVOIDANCE_FORMS = ("paper", "caspr")
 
 
 @dataclass
@@ -54,8 +63,13 @@ def sigmoid_weight(h: float, buffer: float, lambda_w: float) -> float:
     return 1.0 / (1.0 + math.exp(z))
 
 
-def avoiding_acceleration(gradient: np.ndarray, v: np.ndarray, k1: float, period: float) -> np.ndarray:
-    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s (TCST 2023, eq. for the avoiding acceleration)."""
+def avoiding_acceleration(
+    gradient: np.ndarray, v: np.ndarray, k1: float, period: float, form: str = "paper"
+) -> np.ndarray:
+    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s (TCST 2023, eq. for the avoiding acceleration), or
+    k₁ (∇hᵀ − q̇) / T_s for ``form="caspr"``."""
+    if form == "caspr":
+        return k1 * (gradient - v) / period
     return (k1 * gradient - v) / period
 
 
@@ -64,10 +78,13 @@ def hard_row_active(h: float, hard_limit: float | None, hard_band: float) -> boo
     return hard_limit is not None and h <= hard_limit + hard_band
 
 
-def combine(results: list[AvoidanceResult], n: int) -> np.ndarray:
-    """q̈_A = Σ_i w_i q̈_a,i (zero when there is no avoidance function)."""
+def combine(results: list[AvoidanceResult], n: int, form: str = "paper") -> np.ndarray:
+    """q̈_A = Σ_i w_i q̈_a,i, or that sum divided by n for ``form="caspr"`` (zero when there is
+    no avoidance function)."""
     qdd = np.zeros(n)
     for r in results:
         if r.weight > 0.0:
             qdd += r.weight * r.qdd
+    if form == "caspr":
+        qdd /= n
     return qdd

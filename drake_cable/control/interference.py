@@ -63,7 +63,8 @@ class InterferenceAvoidance:
 
     name = "interference"
 
-    def __init__(self, robot, settings: InterferenceSettings, period: float):
+    def __init__(self, robot, settings: InterferenceSettings, period: float, form: str = "paper"):
+        self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
         self.robot = robot
         self.settings = settings
         self.period = period
@@ -157,7 +158,7 @@ class InterferenceAvoidance:
             h=h,
             gradient=grad,
             weight=weight,
-            qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period),
+            qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period, self.form),
             hard_active=hard,
             epsilon=st.epsilon,
             detail={"pair": i, "distances": dist},

@@ -52,7 +52,8 @@ class JointLimitAvoidance:
 
     name = "joint_limits"
 
-    def __init__(self, robot, settings: JointLimitSettings, period: float):
+    def __init__(self, robot, settings: JointLimitSettings, period: float, form: str = "paper"):
+        self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
         self.settings = settings
         self.period = period
         finite = np.flatnonzero(np.isfinite(robot.q_min) & np.isfinite(robot.q_max))
@@ -87,7 +88,7 @@ class JointLimitAvoidance:
             h=h,
             gradient=grad,
             weight=sigmoid_weight(h, s.buffer, s.lambda_w),
-            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period),
+            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period, self.form),
             hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
             epsilon=s.epsilon,
             detail={"coordinate": j},

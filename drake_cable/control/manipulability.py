@@ -121,7 +121,8 @@ class ManipulabilityAvoidance:
 
     name = "manipulability"
 
-    def __init__(self, robot, settings: ManipulabilitySettings, period: float):
+    def __init__(self, robot, settings: ManipulabilitySettings, period: float, form: str = "paper"):
+        self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
         self.robot = robot
         self.settings = settings
         self.period = period
@@ -154,7 +155,7 @@ class ManipulabilityAvoidance:
             h=K,
             gradient=grad,
             weight=1.0,
-            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period),
+            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period, self.form),
             hard_active=hard,
             epsilon=s.epsilon,
             detail={},

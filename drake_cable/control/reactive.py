@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_cable.control.avoidance import combine
+from drake_cable.control.avoidance import AVOIDANCE_FORMS, combine
 from drake_cable.control.interference import InterferenceAvoidance, InterferenceSettings
 from drake_cable.control.joint_limits import JointLimitAvoidance, JointLimitSettings
 from drake_cable.control.manipulability import ManipulabilityAvoidance, ManipulabilitySettings
@@ -63,6 +63,8 @@ class ControllerSettings:
         w_q: diagonal of the joint weight W_q of the weighted pseudo-inverse (default ones).
         w_a: diagonal of the actuation weight W_a (default ones).
         solver: QP backend (daqp, clarabel, osqp, proxsuite).
+        avoidance_form: ``paper`` (q̈_a = (k₁∇hᵀ − q̇)/T_s, q̈_A = Σ w_i q̈_a,i) or ``caspr``
+            (k₁(∇hᵀ − q̇)/T_s, the sum divided by n), see :mod:`drake_cable.control.avoidance`.
         manipulability, interference, joint_limits: the avoidance functions.
     """
 
@@ -74,6 +76,7 @@ class ControllerSettings:
     w_q: list[float] | None = None
     w_a: list[float] | None = None
     solver: str = "daqp"
+    avoidance_form: str = "paper"
     manipulability: ManipulabilitySettings = field(default_factory=ManipulabilitySettings)
     interference: InterferenceSettings = field(default_factory=InterferenceSettings)
     joint_limits: JointLimitSettings = field(default_factory=JointLimitSettings)
@@ -130,13 +133,22 @@ class ReactiveLaw:
         if np.any(self.w_inv <= 0) or np.any(self.w_a <= 0):
             raise ValueError("w_q and w_a must be positive")
         self.a_min, self.a_max = robot.actuation_bounds()
+        if settings.avoidance_form not in AVOIDANCE_FORMS:
+            raise ValueError(
+                f"avoidance_form must be one of {', '.join(AVOIDANCE_FORMS)}, got {settings.avoidance_form!r}"
+            )
+        self.form = settings.avoidance_form
         self.avoidances = []
         if settings.interference.enabled:
-            self.avoidances.append(InterferenceAvoidance(robot, settings.interference, self.period))
+            self.avoidances.append(
+                InterferenceAvoidance(robot, settings.interference, self.period, self.form)
+            )
         if settings.joint_limits.enabled:
-            self.avoidances.append(JointLimitAvoidance(robot, settings.joint_limits, self.period))
+            self.avoidances.append(JointLimitAvoidance(robot, settings.joint_limits, self.period, self.form))
         if settings.manipulability.enabled:  # last: its finite differences move the context
-            self.avoidances.append(ManipulabilityAvoidance(robot, settings.manipulability, self.period))
+            self.avoidances.append(
+                ManipulabilityAvoidance(robot, settings.manipulability, self.period, self.form)
+            )
         self._needs_links = settings.interference.enabled
         self.qp = ReactiveQP(robot.n, na, len(self.avoidances))
         self.backend = make_backend(settings.solver)
@@ -179,7 +191,7 @@ class ReactiveLaw:
             if res.hard_active and np.any(res.gradient):
                 # ∇h (q̇ + T_s q̈) ≥ ε  ⇔  T_s ∇h q̈ ≥ ε − ∇h q̇
                 hard_rows.append((self.period * res.gradient, res.epsilon - res.gradient @ v))
-        qdd_A = combine(results, n)
+        qdd_A = combine(results, n, self.form)
         diag[DIAG["hard_rows_active"]] = len(hard_rows)
         self.qp.update(
             M=terms.M,
