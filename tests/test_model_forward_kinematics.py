@@ -110,6 +110,51 @@ def test_converged_means_stationary_not_zero_residual(robots):
     assert res.residual == pytest.approx(np.linalg.norm(r), rel=1e-9)
 
 
+# A measurement recorded in a SpiderArm rose run (σ = 0.1 mm): L_u has condition number ≈ 350
+# there, so the iteration converges only linearly and the gradient test alone is not met in
+# 20 iterations although the estimate no longer changes at the noise's scale.
+ILL_CONDITIONED_LENGTHS = [
+    1.932736531333058, 1.5939114039559001, 1.3857198028002777, 1.3895484754148006,
+    1.1388014477927317, 1.8305719113174261, 1.7623188684046067, 1.9938511008637936,
+]  # fmt: skip
+ILL_CONDITIONED_GUESS = [
+    1.6086552902580136, 0.9689223629927739, 1.1015157421262687, 0.005879944266541429,
+    -0.38071189720824583, 0.01619559405755904, -0.1941581837848332, 0.43106657787214564,
+    -0.6018774857374221, 0.6138164466174872, -1.326841237765719, -0.11742713339221972,
+]  # fmt: skip
+ILL_CONDITIONED_ENCODERS = [
+    -0.194651613554189, 0.43013794529163446, -0.604922185972882, 0.6208827704201407,
+    -1.3270878304887088, -0.11821756931130327,
+]  # fmt: skip
+
+
+def test_ill_conditioned_noisy_solve_converges_by_the_cost_test(robots):
+    robot = robots["spiderarm"]
+    args = (ILL_CONDITIONED_LENGTHS, ILL_CONDITIONED_GUESS, ILL_CONDITIONED_ENCODERS)
+    gradient_only = ForwardKinematics(robot, cost_tolerance=0.0).solve(*args)
+    assert not gradient_only.converged and "gradient" in gradient_only.reason
+    res = ForwardKinematics(robot).solve(*args)
+    assert res.converged, res.reason
+    sv = np.linalg.svd(robot.cable_jacobian(res.q)[:, robot.cable_driven_coordinates], compute_uv=False)
+    assert sv[0] / sv[-1] > 100  # it is the ill-conditioned case
+    # many more iterations move the estimate by less than 1 % of the noise's effect along the
+    # weak direction, σ / σ_min ≈ 2e-2
+    noise_effect = 1e-4 / sv[-1]
+    long = ForwardKinematics(robot, max_iterations=500).solve(*args)
+    assert np.abs(long.q - res.q).max() < 0.01 * noise_effect
+    assert res.residual == pytest.approx(long.residual, rel=1e-5)
+
+
+def test_exact_lengths_still_need_the_gradient_test(robots):
+    """With consistent lengths the cost test never fires early: stopping after one step fails."""
+    robot = robots["spiderarm"]
+    fk = ForwardKinematics(robot, max_iterations=1)
+    q_true = robot.q_initial.copy()
+    q_true[robot.cable_driven_coordinates] += 0.05
+    res = fk.solve(robot.cable_lengths(q_true), robot.q_initial)
+    assert not res.converged
+
+
 def test_too_few_iterations_are_reported(robots):
     robot = robots["bmarm"]
     fk = ForwardKinematics(robot, max_iterations=1)

@@ -22,7 +22,13 @@ no measurable progress and the gradient is already small (or after 3 such steps)
 consecutive rejections, or at ``max_iterations``. With m > |u| noisy lengths are
 inconsistent, so the residual at the solution is not zero; *converged* therefore means that
 the normal-equation gradient ‖L_uᵀr‖ vanishes (to ``tolerance``·(1 + ‖l_meas‖)), i.e. q is a
-stationary point of the least-squares cost.
+stationary point of the least-squares cost, **or** that the decrease a full Gauss-Newton step
+would still bring, gᵀ(L_uᵀL_u)⁻¹g, is below ``cost_tolerance``·cost. The second test matters
+with noisy lengths near an ill-conditioned L_u, where the iteration converges only linearly:
+with cost ≈ (m − k)σ² it bounds the remaining optimisation error to √(cost_tolerance·(m − k))
+of the noise-induced uncertainty along every direction (1.4 % for 1e-4 and m − k = 2), so the
+estimate is as good as the data allow. With consistent lengths the predicted decrease equals
+the cost until the end, so there only the gradient test applies.
 
 The solver never raises for numerical trouble (non-finite lengths, undefined geometry,
 singular normal equations): it returns ``converged=False`` with a ``reason`` and the best
@@ -72,6 +78,8 @@ class ForwardKinematics:
         tolerance: convergence threshold on ‖L_uᵀ r‖ / (1 + ‖l_meas‖) [m].
         damping: initial (and minimum) Levenberg–Marquardt damping, relative to the largest
             diagonal entry of L_uᵀL_u.
+        cost_tolerance: converged also when a full Gauss-Newton step would lower the cost by
+            less than this fraction (see the module docstring).
 
     Raises:
         ValueError: if ``unknown`` holds invalid or repeated indices, or if the lengths do not
@@ -83,7 +91,14 @@ class ForwardKinematics:
     """
 
     def __init__(
-        self, robot, *, unknown=None, max_iterations: int = 20, tolerance: float = 1e-12, damping=1e-9
+        self,
+        robot,
+        *,
+        unknown=None,
+        max_iterations: int = 20,
+        tolerance: float = 1e-12,
+        damping=1e-9,
+        cost_tolerance: float = 1e-4,
     ):
         self.robot = robot
         n = robot.n
@@ -102,6 +117,9 @@ class ForwardKinematics:
             raise ValueError(f"max_iterations must be >= 0, got {max_iterations}")
         if not tolerance > 0.0 or not damping >= 0.0:
             raise ValueError(f"need tolerance > 0 and damping >= 0, got {tolerance}, {damping}")
+        if not 0.0 <= cost_tolerance < 1.0:
+            raise ValueError(f"cost_tolerance must lie in [0, 1), got {cost_tolerance}")
+        self.cost_tolerance = float(cost_tolerance)
         self.max_iterations = int(max_iterations)
         self.tolerance = float(tolerance)
         self.damping = float(damping)
@@ -243,5 +261,18 @@ class ForwardKinematics:
                 mu = max(10.0 * mu, 1e-4 * h_max)
         g_norm = float(np.sqrt(g @ g))
         converged = bool(g_norm <= tol_g)
+        if not converged and cost > 0.0:
+            converged = self._gauss_newton_decrease(g, H, mu_min) <= self.cost_tolerance * cost
         reason = "" if converged else f"{stop}; gradient ‖L_uᵀr‖ = {g_norm:.3g} > {tol_g:.3g}"
         return FKResult(q, float(np.sqrt(cost)), iterations, converged, reason)
+
+    @staticmethod
+    def _gauss_newton_decrease(g: np.ndarray, H: np.ndarray, mu: float) -> float:
+        """gᵀ(H + μI)⁻¹g: the cost decrease a full (minimally damped) Gauss-Newton step predicts
+        (+inf when the normal equations cannot be solved)."""
+        try:
+            step = np.linalg.solve(H + mu * np.eye(len(g)), g)
+        except np.linalg.LinAlgError:
+            return float("inf")
+        decrease = float(g @ step)
+        return decrease if np.isfinite(decrease) else float("inf")
