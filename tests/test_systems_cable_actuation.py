@@ -122,3 +122,17 @@ def test_both_force_modes_give_the_same_closed_loop_run():
     assert np.abs(traces["generalized"]["x"] - traces["generalized"]["x"][0]).max() > 1e-3  # it moved
     np.testing.assert_allclose(traces["generalized"]["q"], traces["spatial"]["q"], atol=1e-9)
     np.testing.assert_allclose(traces["generalized"]["a"], traces["spatial"]["a"], atol=1e-6)
+
+
+@pytest.mark.parametrize("mode", ["spatial", "generalized"])
+def test_non_finite_cable_forces_are_a_clear_error(robots, mode):
+    robot = robots["spiderarm"]
+    system = CableActuation(robot, force_mode=mode)
+    ctx = system.CreateDefaultContext()
+    system.GetInputPort("actuation").FixValue(ctx, np.full(robot.m + robot.p, 10.0))
+    port = system.GetOutputPort("spatial_forces" if mode == "spatial" else "generalized_forces")
+    x = np.concatenate([robot.info.to_drake_q(robot.q_initial), np.zeros(robot.n)])
+    x[0] = np.nan
+    system.GetInputPort("plant_state").FixValue(ctx, x)
+    with pytest.raises(RuntimeError, match="the plant state is not finite"):
+        port.Eval(ctx)

@@ -115,6 +115,8 @@ class CableActuation(LeafSystem):
         if self._q_index is not None:
             q = q[self._q_index]
         wrenches = self._routing.wrenches_at(q, self._kinematics, self._group_joint, f)
+        if not np.all(np.isfinite(wrenches)):
+            self._raise_undefined(context)
         forces = self._forces
         for esf, w in zip(forces, wrenches):
             esf.F_Bq_W = SpatialForce(w[:3], w[3:])
@@ -122,18 +124,34 @@ class CableActuation(LeafSystem):
 
     def _calc_generalized(self, context, output) -> None:
         with_cables = self._mode == "generalized"
-        output.SetFromVector(
-            _applied_generalized_forces(
-                self._state.Eval(context) if with_cables else self._no_state,
-                self._q_index_all,
-                self._v_index,
-                self._actuated_v,
-                self._m,
-                self._actuation.Eval(context),
-                with_cables,
-                self._kinematics,
-                self._group_joint,
-                self._group_on_path,
-                self._routing._tables,
+        gen = _applied_generalized_forces(
+            self._state.Eval(context) if with_cables else self._no_state,
+            self._q_index_all,
+            self._v_index,
+            self._actuated_v,
+            self._m,
+            self._actuation.Eval(context),
+            with_cables,
+            self._kinematics,
+            self._group_joint,
+            self._group_on_path,
+            self._routing._tables,
+        )
+        if not np.all(np.isfinite(gen)):
+            self._raise_undefined(context)
+        output.SetFromVector(gen)
+
+    def _raise_undefined(self, context) -> None:
+        """Non-finite cable forces come from a non-finite plant state (the simulation diverged)
+        or from undefined cable geometry (an attachment inside a swivel pulley's radius, a
+        zero-length segment): say which, with q."""
+        x = np.asarray(self._state.Eval(context))
+        if not np.all(np.isfinite(x)):
+            raise RuntimeError(
+                "cable forces are not finite: the plant state is not finite (the simulation diverged)"
             )
+        q = x[: self._nq] if self._q_index is None else x[: self._nq][self._q_index]
+        raise RuntimeError(
+            "cable forces are not finite: the cable geometry is undefined at q = "
+            f"{np.array2string(q, precision=4, separator=', ')} (model order)"
         )
