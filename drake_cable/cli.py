@@ -250,6 +250,17 @@ def _cmd_study(args) -> int:
     return 0
 
 
+def _add_set_option(p, what: str = "of the scenario") -> None:
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=f"override a setting {what} (dotted key, YAML value), e.g. --set theta.beta=0.01 "
+        "--set controller.avoidance_form=caspr; repeatable",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drake-cable", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -263,14 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
     p.add_argument("--duration", type=float, help="override the run duration [s]")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a scenario setting (dotted key, YAML value), e.g. --set theta.beta=0.01 "
-        "--set controller.avoidance_form=caspr; repeatable",
-    )
+    _add_set_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     link = p.add_mutually_exclusive_group()
     link.add_argument(
@@ -305,14 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--iterations", type=int, help="override the optimiser's iterations (quick runs)")
     p.add_argument("--duration", type=float, help="override the trajectory run duration [s]")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a scenario setting (dotted key, YAML value), e.g. --set theta.beta=0.01 "
-        "--set controller.avoidance_form=caspr; repeatable",
-    )
+    _add_set_option(p)
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_ilc)
 
@@ -323,13 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", choices=["serial", "process", "dask"])
     p.add_argument("--workers", type=int)
     p.add_argument("--scheduler", help="dask: an existing scheduler address")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a setting of every case's scenario, e.g. --set controller.avoidance_form=caspr",
-    )
+    _add_set_option(p, "of every case's scenario")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_study)
 

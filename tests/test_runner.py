@@ -109,3 +109,17 @@ def test_pose_summary_has_orientation_axes(name):
     summary = run_scenario(s).summary
     assert set(summary["rmse"]) == {"x", "y", "z", "rot_x", "rot_y", "rot_z"}
     assert summary["min_cable_link_distance"] > 0.1 and summary["mean_direct_actuation_norm"] > 0
+
+
+def test_cli_run_applies_overrides_and_records_them(tmp_path, capsys):
+    import json
+
+    from drake_cable.cli import main
+
+    rc = main(["run", "bmarm_star", "--duration", "0.2", "--no-progress", "--out", str(tmp_path)]
+              + ["--set", "theta.beta=0.01", "--set", "controller.avoidance_form=caspr"])  # fmt: skip
+    assert rc == 0
+    settings = json.loads((tmp_path / "summary.json").read_text())["settings"]
+    assert settings["theta"]["beta"] == 0.01 and settings["controller"]["avoidance_form"] == "caspr"
+    assert main(["run", "bmarm_star", "--set", "theta.alpha=-1", "--out", str(tmp_path / "bad")]) == 2
+    assert "theta.alpha" in capsys.readouterr().err
