@@ -247,11 +247,13 @@ def build_diagram(scenario: Scenario, *, transport=None, lcm=None) -> CableRobot
     controller, source = _add_controller(builder, scenario, robot, q0, trajectory)
     period = controller.period
     estimator = None
+    estimate_is_state = False  # the controller is fed the plant's state port itself
     if scenario.feedback.mode == "measured":
         estimator = _add_measured_feedback(builder, scenario, robot, plant, q0, period)
         estimate_port = estimator.GetOutputPort("state_estimate")
     elif robot.info.identity:  # true state, already in the model's order
         estimate_port = plant.get_state_output_port()
+        estimate_is_state = True
     else:  # true state, mapped from Drake's coordinate order to the model's
         n = robot.n
         P = np.zeros((2 * n, 2 * n))
@@ -264,10 +266,11 @@ def build_diagram(scenario: Scenario, *, transport=None, lcm=None) -> CableRobot
     builder.Connect(estimate_port, controller.GetInputPort("state_estimate"))
     builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
     builder.Connect(controller.GetOutputPort("actuation"), systems.actuation.GetInputPort("actuation"))
+    state_log = LogVectorOutput(plant.get_state_output_port(), builder, period)
     loggers = {
         "reference": LogVectorOutput(source.get_output_port(), builder, period),
-        "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
-        "estimate": LogVectorOutput(estimate_port, builder, period),
+        "state": state_log,
+        "estimate": state_log if estimate_is_state else LogVectorOutput(estimate_port, builder, period),
         "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
         "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
     }

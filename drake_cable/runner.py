@@ -75,6 +75,43 @@ def _check_tick(built: CableRobotDiagram, diag: np.ndarray, q: np.ndarray, estim
     return None
 
 
+def _tick_count(built: CableRobotDiagram) -> int:
+    return max(1, int(round(built.scenario.run_duration() / built.period)))
+
+
+def _advance(simulator, t: float) -> str | None:
+    """Advance to t; any simulator error (not Ctrl-C) becomes the run's failure reason."""
+    try:
+        simulator.AdvanceTo(t)
+    except Exception as exc:  # noqa: BLE001 - any simulator error ends the run as a failure
+        return f"simulation error: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+    return None
+
+
+def _summary(
+    built: CableRobotDiagram, theta_used, failure_reason, failure_time, trace, wall, **extra
+) -> dict:
+    """The summary every run has: outcome, settings, ``summarize`` metrics, ``extra``, wall time."""
+    duration = built.scenario.run_duration()
+    summary = {
+        "scenario": built.scenario.name,
+        "robot": built.robot.name,
+        **({"mode": "hardware"} if built.hardware is not None else {}),
+        "success": failure_reason is None,
+        "failure_time": failure_time,
+        "failure_reason": failure_reason,
+        "duration": duration,
+        "control_rate_hz": 1.0 / built.period,
+        "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],  # "-inf": beta = 0
+    }
+    summary.update(summarize(built.robot, trace))
+    summary.update(extra)
+    summary["wall_time_s"] = wall
+    simulated = failure_time if failure_time is not None else duration
+    summary["real_time_factor"] = simulated / wall if wall > 0 else None
+    return summary
+
+
 def simulate(
     built: CableRobotDiagram, theta: np.ndarray | None = None, *, progress: bool = False
 ) -> RunResult:
@@ -82,10 +119,8 @@ def simulate(
     if built.hardware is not None:
         return _simulate_hardware(built, theta, progress=progress)
     scenario = built.scenario
-    robot = built.robot
-    duration = scenario.run_duration()
     period = built.period
-    n_ticks = max(1, int(round(duration / period)))
+    n_ticks = _tick_count(built)
     built.reset(theta)
     simulator = built.simulator
     context = simulator.get_mutable_context()
@@ -97,10 +132,8 @@ def simulate(
     bar = _progress_bar(n_ticks, scenario.name, progress)
     wall0 = time.perf_counter()
     for k in range(1, n_ticks + 1):
-        try:
-            simulator.AdvanceTo(k * period)
-        except Exception as exc:  # noqa: BLE001 - any simulator error ends the run as a failure
-            failure_reason = f"simulation error: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+        failure_reason = _advance(simulator, k * period)
+        if failure_reason is not None:
             failure_time = context.get_time()
             break
         diag = ctrl_context.get_discrete_state(1).get_value()
@@ -119,21 +152,7 @@ def simulate(
     if bar is not None:
         bar.close()
     trace = collect_trace(built, n_ticks, failure_time)
-    summary = {
-        "scenario": scenario.name,
-        "robot": robot.name,
-        "success": failure_reason is None,
-        "failure_time": failure_time,
-        "failure_reason": failure_reason,
-        "duration": duration,
-        "control_rate_hz": 1.0 / period,
-        "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],  # "-inf": beta = 0
-    }
-    summary.update(summarize(robot, trace))
-    summary["wall_time_s"] = wall
-    simulated = failure_time if failure_time is not None else duration
-    summary["real_time_factor"] = simulated / wall if wall > 0 else None
-    return RunResult(summary, trace)
+    return RunResult(_summary(built, theta_used, failure_reason, failure_time, trace, wall), trace)
 
 
 def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | None) -> dict:
@@ -327,9 +346,8 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
     scenario = built.scenario
     robot = built.robot
     hw = built.hardware
-    duration = scenario.run_duration()
     period = built.period
-    n_ticks = max(1, int(round(duration / period)))
+    n_ticks = _tick_count(built)
     built.reset(theta)
     simulator = built.simulator
     context = simulator.get_mutable_context()
@@ -369,12 +387,8 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
             else:
                 bar = _progress_bar(n_ticks, scenario.name, progress)
                 for k in range(1, n_ticks + 1):
-                    try:
-                        simulator.AdvanceTo(k * period)
-                    except KeyboardInterrupt:
-                        raise
-                    except Exception as exc:  # noqa: BLE001 - any simulator error ends the run as a failure
-                        failure_reason = f"simulation error: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+                    failure_reason = _advance(simulator, k * period)  # Ctrl-C propagates
+                    if failure_reason is not None:
                         failure_time = context.get_time()
                         break
                     diag = ctrl_context.get_discrete_state(1).get_value()
@@ -411,34 +425,23 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
     trace["loop_command_compute"] = np.asarray(timing.command_compute, dtype=float)
     trace["loop_latencies"] = np.asarray(timing.latencies, dtype=float)
     status = hw.status(hw_context)
-    summary = {
-        "scenario": scenario.name,
-        "robot": robot.name,
-        "mode": "hardware",
-        "success": failure_reason is None,
-        "failure_time": failure_time,
-        "failure_reason": failure_reason,
-        "duration": duration,
-        "control_rate_hz": 1.0 / period,
-        "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],
-    }
-    summary.update(summarize(robot, trace))
     faults = trace["hardware_status"][:, HW_STATUS["arm_fault"]].astype(int) if len(trace["t"]) else []
-    summary.update(
-        {
-            "loop_timing_ms": loop_timing(built, trace),
-            "frames_rejected": int(status[HW_STATUS["frames_rejected"]]),
-            "frames_rejected_by_reason": hw.transport.rejected,
-            "statuses_rejected": int(status[HW_STATUS["statuses_rejected"]]),
-            "commands_limited": int(status[HW_STATUS["commands_limited"]]),
-            "hold_commands": int(status[HW_STATUS["hold_commands"]]),
-            "watchdog_tripped": bool(status[HW_STATUS["watchdog"]] >= 0.5),
-            "arm_fault_bits": int(np.bitwise_or.reduce(faults)) if len(faults) else 0,
-            "link_error": hw.link_error,
-            "transport": hw.config.transport,
-        }
+    summary = _summary(
+        built,
+        theta_used,
+        failure_reason,
+        failure_time,
+        trace,
+        wall,
+        loop_timing_ms=loop_timing(built, trace),
+        frames_rejected=int(status[HW_STATUS["frames_rejected"]]),
+        frames_rejected_by_reason=hw.transport.rejected,
+        statuses_rejected=int(status[HW_STATUS["statuses_rejected"]]),
+        commands_limited=int(status[HW_STATUS["commands_limited"]]),
+        hold_commands=int(status[HW_STATUS["hold_commands"]]),
+        watchdog_tripped=bool(status[HW_STATUS["watchdog"]] >= 0.5),
+        arm_fault_bits=int(np.bitwise_or.reduce(faults)) if len(faults) else 0,
+        link_error=hw.link_error,
+        transport=hw.config.transport,
     )
-    summary["wall_time_s"] = wall
-    simulated = failure_time if failure_time is not None else duration
-    summary["real_time_factor"] = simulated / wall if wall > 0 else None
     return RunResult(summary, trace)

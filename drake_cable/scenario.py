@@ -319,8 +319,10 @@ def check_scenario(s: Scenario, source: str | None = None) -> None:
         )
     if not 0 <= sim.plant_time_step <= 1e-3:
         fail("simulation.plant_time_step", f"must be 0 (continuous) or <= 1e-3 s, got {sim.plant_time_step}")
-    if sim.force_mode not in ("spatial", "generalized"):
-        fail("simulation.force_mode", f"must be spatial or generalized, got {sim.force_mode!r}")
+    from drake_cable.systems.cable_actuation import FORCE_MODES
+
+    if sim.force_mode not in FORCE_MODES:
+        fail("simulation.force_mode", f"must be {' or '.join(FORCE_MODES)}, got {sim.force_mode!r}")
     if not sim.max_tracking_error > 0:
         fail("simulation.max_tracking_error", "must be positive")
     from drake_cable.control.avoidance import AVOIDANCE_FORMS

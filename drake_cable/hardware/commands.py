@@ -40,12 +40,11 @@ __all__ = [
 def forward_dynamics_acceleration(
     robot: CableRobot, q: np.ndarray, v: np.ndarray, a: np.ndarray
 ) -> np.ndarray:
-    """q̈ = M(q)⁻¹ (B(q) a − C(q, q̇) − G(q)) (n,), model order, with B a = −Lᵀ f + A τ."""
+    """q̈ = M(q)⁻¹ (B(q) a − C(q, q̇) − G(q)) (n,), model order, with B a = −Lᵀ f + A τ (the
+    cables pull only, as on the plant: f ≤ 0 applies nothing)."""
     m = robot.m
-    M = robot.mass_matrix(q)  # sets q once; the other terms reuse it
-    rhs = robot.gravity(q)
-    rhs = robot.cable_jacobian(q).T @ a[:m] + robot.bias(q, v) + rhs
-    rhs = -rhs
+    M = robot.mass_matrix(q)  # sets q once; the other plant terms reuse it
+    rhs = robot.cable_generalized_force(q, a[:m]) - robot.bias(q, v) - robot.gravity(q)
     if robot.p:
         rhs[robot.actuated_coordinates] += a[m:]
     return np.linalg.solve(M, rhs)

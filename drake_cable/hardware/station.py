@@ -205,10 +205,11 @@ def build_hardware_diagram(scenario, *, transport=None, lcm=None):
     builder.Connect(estimate, interface.GetInputPort("state_estimate"))
     builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
     builder.Connect(controller.GetOutputPort("actuation"), interface.GetInputPort("actuation"))
+    estimate_log = LogVectorOutput(estimate, builder, period)
     loggers = {
         "reference": LogVectorOutput(source.get_output_port(), builder, period),
-        "state": LogVectorOutput(estimate, builder, period),
-        "estimate": LogVectorOutput(estimate, builder, period),
+        "state": estimate_log,  # no plant: the state is the estimate
+        "estimate": estimate_log,
         "actuation": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
         "diagnostics": LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period),
         "estimator": LogVectorOutput(estimator.GetOutputPort("diagnostics"), builder, period),

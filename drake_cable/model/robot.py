@@ -283,6 +283,13 @@ class CableRobot:
         self._q_key = None
         return self._cols(self.cables.jacobian(self._ctx))
 
+    def cable_generalized_force(self, q, tensions) -> np.ndarray:
+        """(n,) −Lᵀf [N or N·m], model order, from the compiled kinematics (no Jacobian is
+        formed); tensions ≤ 0 or NaN apply nothing, as on the simulated plant."""
+        q = self._check("q", q, self.n)
+        f = np.asarray(tensions, dtype=float)
+        return self.cables.generalized_forces_at(q, self._kin, self._group_joint, self._group_on_path, f)
+
     def actuation_matrix(self, q) -> np.ndarray:
         """(n, m+p) B = [−Lᵀ, A]; A selects the directly actuated coordinates."""
         return np.hstack([-self.cable_jacobian(q).T, self._A])

@@ -86,7 +86,7 @@ class CableActuation(LeafSystem):
             esf.body_index = body.index()
             esf.p_BoBq_B = _ZERO3
             self._forces.append(esf)
-        self._mode = force_mode
+        self._with_cables = force_mode == "generalized"  # −Lᵀf on the generalized-force port
         self._m = robot.m
         self._nq = self._plant.num_positions()
         nv = self._plant.num_velocities()
@@ -107,7 +107,7 @@ class CableActuation(LeafSystem):
         )
 
     def _calc_spatial(self, context, output) -> None:
-        if self._mode != "spatial":
+        if self._with_cables:  # generalized mode: the cables act through the vector port
             output.set_value([])
             return
         f = self._actuation.Eval(context)[: self._m]  # the kernel drops f <= 0 and NaN
@@ -123,7 +123,7 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        with_cables = self._mode == "generalized"
+        with_cables = self._with_cables
         gen = _applied_generalized_forces(
             self._state.Eval(context) if with_cables else self._no_state,
             self._q_index_all,
