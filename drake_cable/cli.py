@@ -59,6 +59,18 @@ def _cmd_bench(args) -> int:
         )
         print(bench.format_table(rows, f"ILC rollouts of spiderarm_rose_ilc, the same {rollouts} thetas", ""))
         return 0
+    if args.what == "hardware":
+        repeats = args.repeats or 1
+        rows = bench.bench_hardware(repeats=repeats, duration=args.duration, helix_10s=args.helix_10s)
+        print(
+            bench.format_table(
+                rows,
+                f"hardware loop in real time, emulated arm in a child process over a pty ({repeats} run(s)); "
+                f"loop-speed figure {bench.loop_speed_figure():.2f} s",
+                "ms",
+            )
+        )
+        return 0
     if args.what == "controller":
         repeats = args.repeats or 1
         rows = bench.bench_controller(repeats=repeats, duration=args.duration)
@@ -101,10 +113,21 @@ def _print_summary(summary: dict) -> None:
             f"  loop [ms]: tick p50 {ms('tick_p50')} p99 {ms('tick_p99')}, step p50 {ms('step_p50')}, "
             f"period jitter p99 {ms('period_jitter_p99')}, latency p50 {ms('latency_p50')} p99 {ms('latency_p99')}"
         )
+        share = "n/a" if lt.get("cpu_share") is None else f"{lt['cpu_share'] * 100:.0f} %"
+        print(
+            f"  loop: {lt['clock']}, deadline misses {lt['deadline_misses']} of {lt['commands_sent']}, "
+            f"CPU {share}, priority {summary.get('loop_priority', 'n/a')}"
+        )
         print(
             f"  link: {lt['commands_sent']} commands, frames rejected {summary['frames_rejected']}, "
             f"statuses rejected {summary['statuses_rejected']}, hold commands {summary['hold_commands']}"
         )
+        em = summary.get("emulator")
+        if em:
+            print(
+                f"  emulated arm ({em['where']}): {em['statuses_sent']} statuses "
+                f"({em['status_rate_hz']:.0f} Hz), {em['commands_applied']} commands applied"
+            )
     rtf = summary.get("real_time_factor")
     print(f"  wall time {summary['wall_time_s']:.2f} s ({rtf or 0:.1f}x real time)")
 
@@ -129,18 +152,47 @@ def _cmd_run(args) -> int:
     if args.serial_port:
         scenario.hardware.transport = "serial"
         scenario.hardware.serial_port = args.serial_port
+    if args.lockstep and not args.emulate:
+        raise DrakeCableError(
+            "--lockstep: goes with --emulate (use --lockstep-clock SOCKET with --serial-port)"
+        )
+    if args.lockstep_clock and not args.serial_port:
+        raise DrakeCableError("--lockstep-clock: goes with --serial-port (the emulator's pty)")
     out = Path(args.out) if args.out else Path("runs") / scenario.name
     progress = not args.no_progress and sys.stderr.isatty()
     if args.emulate:
         from drake_cable.hardware.station import run_with_emulator
 
-        print(f"{scenario.name}: emulated arm in this process over LCM memq://", flush=True)
-        result, _ = run_with_emulator(scenario, out, via="lcm", progress=progress)
+        clock = "lock-step" if args.lockstep else "real time"
+        print(f"{scenario.name}: emulated arm in a child process over a pty ({clock})", flush=True)
+        result, _ = run_with_emulator(
+            scenario,
+            out,
+            via="serial",
+            lockstep=args.lockstep,
+            progress=progress,
+            announce=lambda line: print(line, flush=True),
+        )
+    elif args.lockstep_clock:
+        from drake_cable.diagram import build_diagram
+        from drake_cable.emulator.lockstep import clock_client
+        from drake_cable.runner import simulate, write_run
+
+        try:
+            clock = clock_client(args.lockstep_clock)
+        except (OSError, FileNotFoundError) as exc:
+            raise DrakeCableError(f"--lockstep-clock: {exc}") from None
+        built = build_diagram(scenario, clock=clock)
+        try:
+            result = simulate(built, progress=progress)
+        finally:
+            built.close()
+        write_run(result, out, scenario, built.robot)
     else:
         result = run_scenario(scenario, out_dir=out, progress=progress)
     _print_summary(result.summary)
     print(f"  outputs: {out}/ (summary.json, trace.npz, *.png)")
-    if result.summary.get("failure_reason") == "interrupted":
+    if (result.summary.get("failure_reason") or "").startswith("interrupted"):
         return 130
     return 0 if result.success else 1
 
@@ -148,9 +200,11 @@ def _cmd_run(args) -> int:
 def _cmd_emulate(args) -> int:
     import signal
 
-    from drake_cable.hardware.emulator import ArmEmulator
+    from drake_cable.emulator.arm import ArmEmulator
+    from drake_cable.emulator.lockstep import clock_listener, serve_clock
     from drake_cable.hardware.station import open_transport
     from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
+    from drake_cable.realtime import elevate, restore
     from drake_cable.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -165,34 +219,53 @@ def _cmd_emulate(args) -> int:
                 f"emulate --transport lcm: {scenario.name}'s hardware.lcm_url is {hw.lcm_url!r}, which only "
                 "works inside one process; set hardware.lcm_url to a network URL (e.g. "
                 "udpm://239.255.76.67:7667?ttl=0), use --transport serial, or run the scenario with "
-                "'drake-cable run SCENARIO --emulate' (in-process emulator)"
+                "'drake-cable run SCENARIO --emulate' (an emulator in a child process)"
             )
         transport = open_transport(hw, "arm")
         banner = f"lcm: {hw.lcm_url} (commands {hw.command_channel}, status {hw.status_channel})"
     emulator = ArmEmulator.from_scenario(scenario, transport, owns_transport=True)
+    listener = None
+    if args.lockstep:
+        listener, socket_path = clock_listener()
+        banner += f"\nlockstep: {socket_path}"
     print(banner, flush=True)
+    clock = (
+        "lock-step (run ... --lockstep-clock SOCKET)"
+        if args.lockstep
+        else f"status at {hw.emulator.status_rate_hz:g} Hz"
+    )
     print(
-        f"emulating {emulator.robot.name} at q = {emulator.q_initial.tolist()}, status at "
-        f"{hw.emulator.status_rate_hz:g} Hz; Ctrl-C or SIGTERM stops",
+        f"emulating {emulator.robot.name} at q = {emulator.q_initial.tolist()}, {clock}; Ctrl-C or SIGTERM stops",
         file=sys.stderr,
         flush=True,
     )
     # Both signals stop the emulator, also when SIGINT was ignored at start (a background job).
     handlers = {
-        sig: signal.signal(sig, lambda *_: emulator.stop()) for sig in (signal.SIGINT, signal.SIGTERM)
+        sig: signal.signal(sig, lambda *_: emulator.stop(timeout=0))
+        for sig in (signal.SIGINT, signal.SIGTERM)
     }
+    priority = elevate()
     try:
-        emulator.serve(duration=args.duration)
-    except KeyboardInterrupt:
+        if listener is not None:
+            connection = listener.accept()  # one controller; a signal interrupts the wait
+            serve_clock(emulator, connection)
+        else:
+            emulator.serve(duration=args.duration)
+    except (KeyboardInterrupt, OSError):
         pass
     finally:
+        restore(priority)
         for sig, handler in handlers.items():
             signal.signal(sig, handler)
         emulator.close()
+        if listener is not None:
+            listener.close()
     st = emulator.stats
+    st.finish()
     print(
-        f"emulator stopped: {st.statuses_sent} statuses sent, {st.commands_applied} commands applied, "
-        f"{st.commands_rejected} rejected, max stretch {st.max_stretch * 1e3:.2f} mm",
+        f"emulator stopped: {st.statuses_sent} statuses sent ({st.status_rate_hz:.0f} Hz), "
+        f"{st.commands_applied} commands applied, {st.commands_rejected} rejected, "
+        f"max stretch {st.max_stretch * 1e3:.2f} mm ({priority.policy})",
         file=sys.stderr,
     )
     return 0
@@ -283,7 +356,17 @@ def build_parser() -> argparse.ArgumentParser:
     link.add_argument(
         "--emulate",
         action="store_true",
-        help="hardware scenarios: play the arm with the emulator in this process (LCM memq://)",
+        help="hardware scenarios: play the arm with the emulator in a child process (serial over a pty)",
+    )
+    p.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="with --emulate: the arm's clock follows the loop (the same result on any machine), not the wall clock",
+    )
+    p.add_argument(
+        "--lockstep-clock",
+        metavar="SOCKET",
+        help="with --serial-port: the lock-step clock socket printed by 'drake-cable emulate --lockstep'",
     )
     p.set_defaults(func=_cmd_run)
 
@@ -296,6 +379,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="serial: a new pseudo-terminal (its path is printed first); lcm: the scenario's hardware.lcm_url",
     )
     p.add_argument("--duration", type=float, help="stop after this many seconds (default: until stopped)")
+    p.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="serve a lock-step clock (its socket path is printed) instead of running in real time",
+    )
     p.set_defaults(func=_cmd_emulate)
 
     p = sub.add_parser("ilc", help="iterative learning of theta over repeated runs (checkpointed)")
@@ -325,20 +413,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model", "controller", "ilc"])
+    p.add_argument("what", choices=["model", "controller", "ilc", "hardware"])
     p.add_argument(
         "--repeats",
         type=int,
-        help="calls (model, default 2000), runs (controller, default 1) or rollouts (ilc, default 8)",
+        help="calls (model, default 2000), runs (controller, hardware: default 1) or rollouts (ilc, default 8)",
     )
-    p.add_argument("--duration", type=float, help="controller, ilc: shorten the runs [s]")
+    p.add_argument("--duration", type=float, help="controller, ilc, hardware: shorten the runs [s]")
+    p.add_argument(
+        "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
+    )
     p.set_defaults(func=_cmd_bench)
     return parser
 
 
+def _terminate(signum, frame):
+    """SIGTERM ends a command like Ctrl-C: runs record the failure "interrupted (SIGTERM)",
+    send their final hold command, stop their emulated arm and write their outputs."""
+    raise KeyboardInterrupt("SIGTERM")
+
+
 def main(argv: list[str] | None = None) -> int:
+    import signal
+    import threading
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread() and args.command != "emulate":
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
     except DrakeCableError as exc:
@@ -350,6 +453,9 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `drake-cable describe bmarm | head`
         sys.stderr.close()
         return 0
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

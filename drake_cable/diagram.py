@@ -222,20 +222,20 @@ def _add_controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarr
     return controller, source
 
 
-def build_diagram(scenario: Scenario, *, transport=None, lcm=None) -> CableRobotDiagram:
+def build_diagram(scenario: Scenario, *, transport=None, lcm=None, clock=None) -> CableRobotDiagram:
     """Build the diagram of ``scenario`` (see the module docstring).
 
-    Hardware mode only: ``transport`` (the controller side of a link, e.g. to an in-process
-    emulator) or ``lcm`` (a ``DrakeLcm`` to share, e.g. one ``memq://`` object) replaces the link
-    that ``scenario.hardware`` describes.
+    Hardware mode only: ``transport`` (the controller side of a link, e.g. to an emulated arm)
+    or ``lcm`` (a ``DrakeLcm`` to share, e.g. one ``memq://`` object) replaces the link that
+    ``scenario.hardware`` describes; ``clock`` is an emulated arm's lock-step clock.
     """
     if scenario.mode == "hardware":
         from drake_cable.hardware.station import build_hardware_diagram
 
-        return build_hardware_diagram(scenario, transport=transport, lcm=lcm)
+        return build_hardware_diagram(scenario, transport=transport, lcm=lcm, clock=clock)
     if scenario.mode != "simulation":
         raise ScenarioError(f"{scenario.name}: mode {scenario.mode!r} is not supported by build_diagram")
-    if transport is not None or lcm is not None:
+    if transport is not None or lcm is not None or clock is not None:
         raise ScenarioError(f"{scenario.name}: a transport or an LCM object is only used in mode hardware")
     robot = load_robot(scenario.robot_path())
     q0 = _check_q0(scenario, robot)

@@ -19,9 +19,10 @@ and the link's counters; the trace also holds the raw wall-clock records ``loop_
 
 from __future__ import annotations
 
-import gc
 import math
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +32,7 @@ import numpy as np
 from drake_cable.control.reactive import DIAG, DIAGNOSTICS, OK
 from drake_cable.diagram import CableRobotDiagram, build_diagram
 from drake_cable.metrics import summarize, tracking_errors
+from drake_cable.realtime import LoopPriority, available_cpus, elevate, pin_to_cpu, quiet_gc, restore
 from drake_cable.scenario import Scenario, scenario_to_dict
 from drake_cable.serialization import write_json
 
@@ -113,11 +115,12 @@ def _summary(
 
 
 def simulate(
-    built: CableRobotDiagram, theta: np.ndarray | None = None, *, progress: bool = False
+    built: CableRobotDiagram, theta: np.ndarray | None = None, *, progress: bool = False, on_start=None
 ) -> RunResult:
-    """Run ``built``'s scenario once from its initial state (θ from the scenario unless given)."""
+    """Run ``built``'s scenario once from its initial state (θ from the scenario unless given).
+    Hardware mode: ``on_start`` is called (no arguments) once the arm answered and the loop runs."""
     if built.hardware is not None:
-        return _simulate_hardware(built, theta, progress=progress)
+        return _simulate_hardware(built, theta, progress=progress, on_start=on_start)
     scenario = built.scenario
     period = built.period
     n_ticks = _tick_count(built)
@@ -268,8 +271,8 @@ def run_scenario(
 
 # ------------------------------------------------------------------------------ hardware mode
 
-#: Python's thread switch interval during a hardware run [s]: the link reader and an in-process
-#: emulator get the interpreter within this time (the default 5 ms is a whole control period).
+#: Python's thread switch interval during a hardware run [s]: the link reader gets the interpreter
+#: within this time (the default 5 ms is a whole control period).
 HARDWARE_SWITCH_INTERVAL = 5e-4
 
 
@@ -300,22 +303,31 @@ def _percentiles(values, *qs) -> list:
     return [None if values.size == 0 else float(np.percentile(values, q)) for q in qs]
 
 
-def loop_timing(built: CableRobotDiagram, trace: dict) -> dict:
+def loop_timing(built: CableRobotDiagram, trace: dict, cpu_share: float | None = None) -> dict:
     """``loop_timing_ms`` of a hardware run [ms]: the controller's tick time (``tick_*``), the
     command computation (forward dynamics, limits, message; ``command_*``), their sum per tick
-    (``step_*``), the deviation of the wall-clock interval between consecutive sends from the period
-    (``period_jitter_*``) and the latency send → first status acknowledging that command
-    (``latency_*``)."""
+    (``step_*``), the deviation of the interval between consecutive sends from the period
+    (``period_jitter_*``), the latency send → first status acknowledging that command
+    (``latency_*``), and the deadline misses: ticks whose command left after the tick's period
+    had ended (``deadline_misses``; ``deadline_overrun_*`` how late the latest ones were).
+
+    In lock-step (``clock`` = ``"lock-step"``) the send times and latencies are in the arm's
+    simulated time (jitter 0, latency the arm's answer delay) and there are no deadlines; tick and
+    command times are always wall-clock. ``cpu_share``: the process's CPU time over the run's wall
+    time (all threads; 1.0 = one CPU busy).
+    """
     from drake_cable.control.reactive import DIAG
 
-    timing = built.hardware.timing
+    hw = built.hardware
+    timing = hw.timing
     tick = trace["diagnostics"][:, DIAG["tick_time"]] * 1e3 if len(trace["t"]) else np.zeros(0)
     command = np.asarray(timing.command_compute) * 1e3
     k = min(len(tick), len(command))
     step = tick[:k] + command[:k]
     jitter = timing.period_jitter(built.period) * 1e3
     latency = np.asarray(timing.latencies) * 1e3
-    out = {}
+    overrun = np.zeros(0) if hw.lockstep else timing.deadline_overruns(built.period) * 1e3
+    out = {"clock": "lock-step" if hw.lockstep else "real time"}
     for name, values in (
         ("tick", tick),
         ("command", command),
@@ -328,20 +340,67 @@ def loop_timing(built: CableRobotDiagram, trace: dict) -> dict:
     out["step_mean"] = _percentiles(step, 50)[0] if step.size == 0 else float(np.mean(step))
     out["commands_sent"] = len(timing.send_times)
     out["commands_acknowledged"] = len(timing.latencies)
+    out["deadline_misses"] = int(np.count_nonzero(overrun > 0.0))
+    late = overrun[overrun > 0.0]
+    out["deadline_overrun_p99"], out["deadline_overrun_max"] = _percentiles(late, 99, 100)
+    out["cpu_share"] = cpu_share
     return out
 
 
-def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool = False) -> RunResult:
-    """One real-time run against the arm (hardware mode).
+class _StopSignals:
+    """While a hardware loop runs in the main thread, SIGINT (unless ignored) and SIGTERM set a flag
+    that the loop checks after every tick, instead of raising inside a callback (an exception
+    raised in a compiled kernel turns into a SystemError): the run then ends cleanly as the
+    failure "interrupted", with the hold command sent and the outputs complete."""
+
+    def __init__(self):
+        self.received: str | None = None
+        self._previous: dict = {}
+
+    def _handler(self, signum, frame) -> None:
+        self.received = signal.Signals(signum).name
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                if signal.getsignal(sig) is not signal.SIG_IGN:
+                    self._previous[sig] = signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        return False
+
+    def reason(self) -> str | None:
+        if self.received is None:
+            return None
+        return "interrupted" if self.received == "SIGINT" else f"interrupted ({self.received})"
+
+
+def _loop_priority(hw) -> LoopPriority | None:
+    """Real time: the loop's threads on one CPU (the highest; an emulator child takes the lowest)
+    and at a real-time priority where the OS grants it (:mod:`drake_cable.realtime`)."""
+    if hw.lockstep:
+        return None
+    priority = pin_to_cpu(available_cpus()[-1]) if hw.config.pin_threads else LoopPriority()
+    return elevate(priority) if hw.config.realtime_priority else priority
+
+
+def _simulate_hardware(
+    built: CableRobotDiagram, theta=None, *, progress: bool = False, on_start=None
+) -> RunResult:
+    """One run against the arm (hardware mode): real time, or lock-step with an emulated arm.
 
     Waits for the arm's first status (``hardware.connect_timeout``), re-anchors the simulator's
-    real-time pacing, then advances tick by tick (with Python's thread switch interval lowered, the
-    cyclic garbage collector off and, with ``hardware.pin_threads``, the threads on one CPU); after each tick it checks the controller, the
-    estimator, the tracking error bound and the hardware status (watchdog, arm faults). Ctrl-C ends
-    the run as the failure "interrupted". Whatever ends the run, a hold command is sent and the
-    reader thread stopped; the outputs are complete up to the end.
+    real-time pacing, then advances tick by tick (in real time with Python's thread switch interval
+    lowered, the cyclic garbage collector off and the loop's threads pinned to one CPU at a
+    real-time priority where granted); after each tick it checks the controller, the estimator,
+    the tracking error bound and the hardware status (watchdog, arm faults). Ctrl-C (and SIGTERM
+    through the CLI) ends the run as the failure "interrupted". Whatever ends the run, a hold
+    command is sent and the reader thread stopped; the outputs are complete up to the end.
     """
-    from drake_cable.systems.hardware import HW_STATUS, LoopCpu
+    from drake_cable.systems.hardware import HW_STATUS
 
     scenario = built.scenario
     robot = built.robot
@@ -357,20 +416,25 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
     theta_used = built.controller.get_theta(ctrl_context)
     failure_reason, failure_time = None, None
     switch_interval = sys.getswitchinterval()
-    sys.setswitchinterval(HARDWARE_SWITCH_INTERVAL)
-    gc_enabled = gc.isenabled()  # a full collection can take longer than the watchdog allows
-    gc.collect()
-    gc.disable()
-    previous_cpus = LoopCpu.pin() if hw.config.pin_threads else None  # the reader thread inherits it
+    gc_quiet = None
+    priority = None
     bar = None
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
+    stop = _StopSignals().__enter__()
     try:
+        if not hw.lockstep:
+            sys.setswitchinterval(HARDWARE_SWITCH_INTERVAL)
+            gc_quiet = quiet_gc().__enter__()  # a full collection can take longer than the watchdog allows
+        priority = _loop_priority(hw)  # the reader thread (started by connect) inherits it
         try:
             connected = hw.connect(hw_context)
             for logger in built.loggers.values():
                 logger.FindMutableLog(context).Clear()
             simulator.Initialize()  # logs t_0 with the first status; real-time pacing starts now
             wall0 = time.perf_counter()
+            cpu0 = time.process_time()
+            hw.timing.anchor = wall0
             if not connected:
                 where = hw.config.lcm_url if hw.config.transport == "lcm" else hw.config.serial_port
                 hint = (
@@ -384,7 +448,11 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
                     + (f" ({hw.link_error})" if hw.link_error else "")
                 )
                 failure_time = 0.0
+            elif stop.reason() is not None:  # a signal while connecting
+                failure_reason, failure_time = stop.reason(), 0.0
             else:
+                if on_start is not None:
+                    on_start()
                 bar = _progress_bar(n_ticks, scenario.name, progress)
                 for k in range(1, n_ticks + 1):
                     failure_reason = _advance(simulator, k * period)  # Ctrl-C propagates
@@ -400,10 +468,13 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
                     if reason is not None:
                         failure_reason, failure_time = reason, (k - 1) * period
                         break
+                    if stop.reason() is not None:
+                        failure_reason, failure_time = stop.reason(), (k - 1) * period
+                        break
                     if bar is not None:
                         bar.update(1)
-        except KeyboardInterrupt:
-            failure_reason = "interrupted"
+        except KeyboardInterrupt as exc:
+            failure_reason = "interrupted" + (f" ({exc.args[0]})" if exc.args else "")
             failure_time = max(0.0, math.floor(context.get_time() / period - 1e-9) * period)
         finally:
             try:
@@ -411,19 +482,23 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
             finally:
                 hw.disconnect()
     finally:
+        stop.__exit__(None, None, None)
         sys.setswitchinterval(switch_interval)
-        if gc_enabled:
-            gc.enable()
-        LoopCpu.restore(previous_cpus)
+        if gc_quiet is not None:
+            gc_quiet.__exit__(None, None, None)
+        restore(priority)
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - wall0
+    cpu_share = (time.process_time() - cpu0) / wall if wall > 0 else None
     trace = collect_trace(built, n_ticks, failure_time)
-    timing = hw.timing  # raw wall-clock records [s] (their own lengths, not one row per tick)
+    timing = hw.timing  # raw timing records [s] (their own lengths, not one row per tick)
     sends = np.asarray(timing.send_times, dtype=float)
     trace["loop_send_times"] = sends - sends[0] if sends.size else sends
     trace["loop_command_compute"] = np.asarray(timing.command_compute, dtype=float)
     trace["loop_latencies"] = np.asarray(timing.latencies, dtype=float)
+    overruns = timing.deadline_overruns(period) if not hw.lockstep else np.zeros(0)
+    trace["loop_deadline_overruns"] = np.asarray(overruns, dtype=float)
     status = hw.status(hw_context)
     faults = trace["hardware_status"][:, HW_STATUS["arm_fault"]].astype(int) if len(trace["t"]) else []
     summary = _summary(
@@ -433,7 +508,10 @@ def _simulate_hardware(built: CableRobotDiagram, theta=None, *, progress: bool =
         failure_time,
         trace,
         wall,
-        loop_timing_ms=loop_timing(built, trace),
+        loop_timing_ms=loop_timing(built, trace, cpu_share),
+        loop_priority=(priority.policy + (f" ({priority.note})" if priority.note else ""))
+        if priority is not None
+        else "lock-step",
         frames_rejected=int(status[HW_STATUS["frames_rejected"]]),
         frames_rejected_by_reason=hw.transport.rejected,
         statuses_rejected=int(status[HW_STATUS["statuses_rejected"]]),

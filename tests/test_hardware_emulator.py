@@ -1,5 +1,6 @@
-"""The emulated arm, stepped by hand (``advance_to``) over an in-process memq:// link: rest, winch
-lag, tension law, commands, hold, fault injection."""
+"""The emulated arm, stepped by hand (``advance_to``, ``lockstep_advance``) over an in-process
+memq:// link or a pty: rest, winch lag, tension law, commands, hold, fault injection, the physics
+against Drake's discrete plant, the compiled status frames and the real-time speculation."""
 
 import dataclasses
 import math
@@ -7,10 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from drake_cable.emulator.arm import ArmEmulator
+from drake_cable.emulator.physics import winch_tensions
 from drake_cable.hardware.config import EmulatorConfig, HardwareConfig
-from drake_cable.hardware.emulator import ArmEmulator, winch_tensions
 from drake_cable.hardware.messages import FAULT_TENSION_LIMIT, CableCommand
-from drake_cable.hardware.station import memq_link
+from drake_cable.hardware.station import memq_link, pty_link
 from drake_cable.model.robot import load_robot
 from drake_cable.model.statics import minimum_norm_actuation
 
@@ -164,10 +166,7 @@ def test_hybrid_arm_applies_efforts_and_reports_joint_encoders():
     efforts = a0[robot.m :] + np.array([0.0, 0.0, 0.0, 5.0])
     controller.send(command(emulator, 0, robot.cable_lengths(robot.q_initial), efforts=efforts))
     emulator.advance_to(0.0)
-    a = emulator.winches.GetOutputPort("actuation").Eval(
-        emulator.winches.GetMyContextFromRoot(emulator._context)
-    )
-    np.testing.assert_allclose(a[robot.m :], efforts)
+    np.testing.assert_allclose(emulator.physics.command[2 * robot.m :], efforts)
     emulator.advance_to(0.05)
     emulator.send_status()
     st = controller.receive()[-1]
@@ -180,8 +179,137 @@ def test_joint_friction_damps_motion():
     speeds = []
     for friction in (0.0, 0.5):
         emulator, _ = make(joint_friction=friction)
-        plant, ctx = emulator.plant, emulator._plant_context
-        plant.SetVelocities(ctx, np.full(plant.num_velocities(), 0.5))
+        emulator.physics.v = np.full(emulator.robot.n, 0.5)
         emulator.advance_to(0.05)
-        speeds.append(np.abs(plant.GetVelocities(ctx)).max())
+        speeds.append(np.abs(emulator.physics.v).max())
     assert speeds[1] < 0.8 * speeds[0]
+
+
+def test_the_step_is_drakes_discrete_plant():
+    """The lean step (semi-implicit Euler, cable forces at the step's start) against Drake's
+    discrete MultibodyPlant driven by the same generalized force, over 200 steps of a moving arm."""
+    from pydrake.systems.analysis import Simulator
+
+    from drake_cable.model.robot import load_robot as load
+
+    for name in ("bmarm", "fastkit_planar"):
+        robot = load(name)
+        oracle = load(name, time_step=1e-3)
+        emulator, _ = make(name, robot.q_initial)
+        ph = emulator.physics
+        plant = oracle.plant
+        simulator = Simulator(plant)
+        ctx = simulator.get_mutable_context()
+        rng = np.random.default_rng(1)
+        ph.v = rng.normal(0.0, 0.3, robot.n)
+        command = ph.command.copy()
+        command[: robot.m] += rng.normal(0.0, 1e-3, robot.m)  # pull the winches somewhere
+        ph.set_command(command)
+        plant.SetPositions(ctx, robot.info.to_drake_q(ph.q))
+        plant.SetVelocities(ctx, robot.info.to_drake_v(ph.v))
+        simulator.Initialize()
+        for k in range(200):
+            _, L, f, _ = ph._forces()
+            tau = -L.T @ f
+            tau[robot.actuated_coordinates] += command[2 * robot.m :]
+            plant.get_applied_generalized_force_input_port().FixValue(ctx, robot.info.to_drake_v(tau))
+            simulator.AdvanceTo((k + 1) * 1e-3)
+            ph.step()
+            x = plant.GetPositions(ctx)
+            np.testing.assert_allclose(ph.q, robot.info.from_drake_q(x), atol=1e-9, rtol=0)
+        assert np.abs(ph.q - robot.q_initial).max() > 1e-3  # it moved
+
+
+def test_compiled_status_frames_are_the_protocols_bytes():
+    from drake_cable.emulator.status_frame import encode_status_frame, status_frame_size
+    from drake_cable.hardware.messages import ArmStatus
+    from drake_cable.hardware.serial_framing import encode_frame
+
+    rng = np.random.default_rng(0)
+    for trial in range(100):
+        m, p, has = int(rng.integers(1, 9)), int(rng.integers(0, 5)), bool(trial % 3)
+        lengths, joints = rng.uniform(0, 2, m), rng.uniform(-3, 3, p)
+        tensions = rng.uniform(0, 100, m) if has else None
+        res_l, res_j = (0.0, 0.0) if trial % 2 else (1e-5, 1e-4)
+        ints = dict(utime=int(rng.integers(-(2**40), 2**40)), seq=int(rng.integers(0, 2**40)))
+        ints |= dict(command_seq=int(rng.integers(-1, 2**40)), fault=int(rng.integers(0, 8)))
+        buffer = np.zeros(status_frame_size(m, p, has), dtype=np.uint8)
+        n = encode_status_frame(
+            buffer, lengths=lengths, length_resolution=res_l, joint_positions=joints,
+            joint_resolution=res_j, tensions=tensions, **ints,
+        )  # fmt: skip
+
+        def quant(x, r):
+            return x if r <= 0 else np.round(x / r) * r
+
+        expected = encode_frame(
+            ArmStatus(
+                lengths=quant(lengths, res_l), joint_positions=quant(joints, res_j), tensions=tensions, **ints
+            )
+        )
+        assert bytes(buffer[:n]) == expected
+
+
+def test_lockstep_advance_applies_commands_at_their_time_and_reports_the_status_at_t():
+    controller, arm = memq_link(HardwareConfig())
+    emulator = ArmEmulator(load_robot("bmarm"), arm, EmulatorConfig(length_resolution=0.0), q_initial=Q0)
+    seq0 = emulator.lockstep_advance(0.0)
+    statuses = controller.receive()
+    assert [s.utime for s in statuses] == [0, 0] and statuses[-1].seq == seq0  # regular + the one at t
+    target = emulator.robot.cable_lengths(Q0) + 1e-3
+    controller.send(command(emulator, 0, target))
+    controller.send(dataclasses.replace(command(emulator, 1, target), utime=3_000))  # at 3 ms
+    seq = emulator.lockstep_advance(0.0045, command_seq=1)
+    statuses = controller.receive()
+    assert [s.utime for s in statuses] == [1000, 2000, 3000, 4000, 4000]
+    assert [s.command_seq for s in statuses] == [0, 0, 1, 1, 1]  # command 1 applied at 3 ms, first
+    assert statuses[-1].seq == seq and emulator.time == pytest.approx(0.004)
+    emulator.stop()
+    assert emulator.lockstep_advance(0.01) is None  # a stopped arm does not answer
+
+
+def test_real_time_speculation_gives_the_step_by_step_states():
+    """Simulating ahead and redoing the steps after a command changes nothing: the states at the
+    status times equal a plain step-by-step run with the command applied at the same step."""
+    e1, _ = make(length_resolution=0.0)
+    e2, _ = make(length_resolution=0.0)
+    target = e1.robot.cable_lengths(Q0) + np.array([1e-3, 0, 0, 0, 0, 0])
+    new = np.concatenate([target, e1.physics.command[e1.robot.m :]])
+    # e1: the real-time bookkeeping (ahead, then a command at step 7, rewind, ahead again)
+    e1._future = {}
+    for k in range(15):
+        e1._k_now = k
+        e1._simulate_ahead(k)
+        if k == 7:
+            e1._rewind()
+            e1.physics.set_command(new)
+            e1._simulate_ahead(k)
+    e1.physics.restore(e1._future[14][0])
+    # e2: step by step
+    for k in range(14):
+        if k == 7:
+            e2.physics.set_command(new)
+        e2.physics.step()
+    np.testing.assert_array_equal(e1.physics.q, e2.physics.q)
+    np.testing.assert_array_equal(e1.physics.winch, e2.physics.winch)
+
+
+def test_serial_statuses_take_the_compiled_path():
+    controller, arm, _ = pty_link(HardwareConfig())
+    try:
+        emulator = ArmEmulator(load_robot("bmarm"), arm, EmulatorConfig(), q_initial=Q0)
+        seq = emulator.lockstep_advance(0.003)
+        deadline = 200
+        got = []
+        while deadline and not (got and got[-1].seq == seq):
+            got += controller.receive()
+            deadline -= 1
+            import time
+
+            time.sleep(0.005)
+        assert [s.utime for s in got] == [0, 1000, 2000, 3000, 3000]
+        assert controller.frames_rejected == 0
+        np.testing.assert_allclose(got[0].lengths, emulator.robot.cable_lengths(Q0), atol=1e-5)
+    finally:
+        controller.close()
+        arm.close()

@@ -10,7 +10,7 @@ from drake_cable.hardware.messages import ArmStatus
 from drake_cable.hardware.serial_framing import REJECT_REASONS
 from drake_cable.hardware.transport import Transport
 from drake_cable.model.statics import minimum_norm_actuation
-from drake_cable.systems.hardware import HARDWARE_STATUS, HW_STATUS, HardwareInterface, LoopCpu
+from drake_cable.systems.hardware import HARDWARE_STATUS, HW_STATUS, HardwareInterface
 from drake_cable.systems.sensors import CableLengthSensor, JointEncoders
 
 PERIOD = 0.005
@@ -232,16 +232,63 @@ def test_status_age_is_estimated_from_the_arm_clock(robots):
     assert r.status("measurement_age") == pytest.approx(0.003 + lead, abs=1e-9)
 
 
-def test_loop_cpu_pins_and_restores():
-    import os
+class ScriptedClock:
+    """A lock-step clock whose arm is the test: each advance queues one status at the asked
+    time (seq counting up) on ``transport``."""
 
-    if not LoopCpu.available():
-        pytest.skip("no sched_setaffinity")
-    before = os.sched_getaffinity(0)
-    previous = LoopCpu.pin()
-    try:
-        assert previous == before
-        assert os.sched_getaffinity(0) == {max(before)}
-    finally:
-        LoopCpu.restore(previous)
-    assert os.sched_getaffinity(0) == before
+    def __init__(self, robot, transport):
+        self.robot, self.transport = robot, transport
+        self.calls = []
+        self.seq = 0
+        self.lost = False
+        self.error = None
+
+    def advance(self, t, command_seq):
+        self.calls.append((round(t, 9), command_seq))
+        if self.lost:
+            return None
+        self.transport.inbox.append(
+            ArmStatus(round(t * 1e6), self.seq, command_seq, self.robot.cable_lengths(Q0), np.zeros(0), None)
+        )
+        self.seq += 1
+        return self.seq - 1
+
+    def close(self):
+        pass
+
+
+def test_lockstep_receive_advances_the_arm_and_reads_its_status(robots):
+    robot = robots["bmarm"]
+    transport = ScriptedTransport()
+    clock = ScriptedClock(robot, transport)
+    hw = HardwareInterface(robot, transport, PERIOD, HardwareConfig(), q_initial=Q0, clock=clock)
+    simulator = Simulator(hw)
+    context = simulator.get_mutable_context()
+    a = minimum_norm_actuation(robot, Q0)
+    hw.GetInputPort("actuation").FixValue(context, a)
+    hw.GetInputPort("state_estimate").FixValue(context, np.concatenate([Q0, np.zeros(robot.n)]))
+    assert hw.lockstep and hw.connect(context)
+    simulator.Initialize()
+    simulator.AdvanceTo(3 * PERIOD)
+    lead = HardwareConfig().receive_lead
+    # connect at 0 (no command yet), then each receive event after the previous tick's command
+    expected = [(0.0, -1)] + [(round((k + 1) * PERIOD - lead, 9), k) for k in range(3)]
+    assert clock.calls == expected
+    status = hw.status(context)
+    assert status[HW_STATUS["status_seq"]] == 3 and status[HW_STATUS["periods_since_status"]] == 0
+    # latencies and send times are in the diagram's time: 0 jitter, latency = the arm's answer time
+    np.testing.assert_allclose(np.diff(hw.timing.send_times), PERIOD, atol=1e-12)
+    np.testing.assert_allclose(hw.timing.latencies, PERIOD - lead - hw.config.send_delay, atol=1e-9)
+    clock.lost = True  # the arm stops answering: periods without a status, no wait
+    simulator.AdvanceTo(6 * PERIOD)
+    assert hw.status(context)[HW_STATUS["periods_since_status"]] == 3
+
+
+def test_deadline_overruns_are_measured_against_the_anchor():
+    from drake_cable.systems.hardware import HardwareTiming
+
+    timing = HardwareTiming()
+    timing.anchor = 100.0
+    timing.tick_starts = [0.0, 0.005, 0.010]
+    timing.send_done = [100.0011, 100.0112, 100.0149]  # the second ends 1.2 ms after its period
+    np.testing.assert_allclose(timing.deadline_overruns(0.005), [-0.0039, 0.0012, -0.0001], atol=1e-12)

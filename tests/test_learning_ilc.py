@@ -92,14 +92,18 @@ def test_dask_local_cluster_gives_identical_history_on_loopback(serial_run, tmp_
     assert comparable_history(out) == comparable_history(serial_out)
 
 
-def test_existing_run_needs_resume_and_a_finished_run_is_not_recomputed(serial_run):
+def test_existing_run_needs_resume_and_a_finished_run_is_not_recomputed(serial_run, monkeypatch):
     _, out = serial_run
     with pytest.raises(ILCError, match="--resume"):
         run_ilc(bmarm_ps(), out)
     before = (out / "history.csv").stat().st_mtime_ns
-    t0 = time.perf_counter()
+
+    def no_rollouts(*args, **kwargs):
+        raise AssertionError("a finished run must not run rollouts again")
+
+    monkeypatch.setattr("drake_cable.learning.executors.RolloutWorker", no_rollouts)
+    monkeypatch.setattr("drake_cable.learning.rollout.RolloutWorker", no_rollouts)
     again = run_ilc(bmarm_ps(), out, resume=True)
-    assert time.perf_counter() - t0 < 2.0
     assert again.resumed and (out / "history.csv").stat().st_mtime_ns == before
     assert again.report["best_P"] == json.loads((out / "ilc.json").read_text())["best_P"]
     with pytest.raises(ILCError, match="different settings"):

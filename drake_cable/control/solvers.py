@@ -108,16 +108,17 @@ class DrakeBackend:
         result = self._solver.Solve(prog, warm_start, self._options)
         elapsed = time.perf_counter() - t0
         code = result.get_solution_result()
+        flag = int(code.value)  # a pybind11 enum up to Drake 1.5x, a Python enum later: both have .value
         if result.is_success():
-            return QPSolution(result.get_x_val(), OK, "", elapsed, 0, int(code))
+            return QPSolution(result.get_x_val(), OK, "", elapsed, 0, flag)
         infeasible = code in (SolutionResult.kInfeasibleConstraints, SolutionResult.kInfeasibleOrUnbounded)
         return QPSolution(
             np.full(qp.nz, np.nan),
             INFEASIBLE if infeasible else FAILED,
-            f"{self.name}: {code.name if hasattr(code, 'name') else code}",
+            f"{self.name}: {code.name}",
             elapsed,
             0,
-            int(code),
+            flag,
         )
 
 

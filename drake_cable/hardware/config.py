@@ -98,10 +98,13 @@ class HardwareConfig:
             delay (measurement → command → winch) costs phase margin at the hardware gains.
         forward_dynamics_substeps: RK4 substeps of the one-period forward-dynamics prediction (one
             RK4 step over 5 ms is within ~20 nm of Drake's plant in cable length for the BMArm).
-        pin_threads: run the loop's Python threads (controller, link reader, an in-process
-            emulator) on one CPU: they share the interpreter lock, and handing it between cores
-            costs more than the loop itself on small machines; an in-process emulator also runs at a
-            lower priority than the controller (Linux only; ignored elsewhere).
+        pin_threads: run the loop's Python threads (controller, link reader) on one CPU (the
+            highest; an emulated arm in a child process takes the lowest): they share the
+            interpreter lock, and handing it between cores costs more than the loop itself on small
+            machines (Linux only; ignored elsewhere).
+        realtime_priority: run the loop's threads at a real-time priority (SCHED_FIFO) where the OS
+            grants it, else at a lower nice value where granted; the summary's ``loop_priority``
+            says what the run got (see :mod:`drake_cable.realtime`).
         emulator: the emulated arm.
     """
 
@@ -119,6 +122,7 @@ class HardwareConfig:
     send_delay: float = 0.0005
     forward_dynamics_substeps: int = 1
     pin_threads: bool = True
+    realtime_priority: bool = True
     emulator: EmulatorConfig = field(default_factory=EmulatorConfig)
 
 

@@ -240,6 +240,17 @@ class ArmStatus:
             self.tensions = _check_array("tensions", self.tensions, m, allow_nan=True)
         self.fault = _check_int("fault", self.fault, 0, _INT32_MAX)
 
+    @classmethod
+    def trusted(cls, utime, seq, command_seq, lengths, joint_positions, tensions, fault=0) -> ArmStatus:
+        """A status from values its producer already guarantees (Python ints in range; 1-D float64
+        arrays, lengths and tensions of one size m ≥ 1, finite but for NaN tensions), without the
+        checks of the constructor: the arm emulator builds a thousand per second. A receiver still
+        validates everything it decodes."""
+        status = cls.__new__(cls)
+        status.utime, status.seq, status.command_seq, status.fault = utime, seq, command_seq, fault
+        status.lengths, status.joint_positions, status.tensions = lengths, joint_positions, tensions
+        return status
+
     @property
     def num_cables(self) -> int:
         return self.lengths.size

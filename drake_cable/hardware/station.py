@@ -8,14 +8,17 @@ pair a controller with an emulated arm in one process.
   controller; no plant. ``build_diagram`` dispatches here for ``mode: hardware``.
 * :func:`memq_link`, :func:`pty_link`: both ends of an in-process link (one shared ``memq://``
   ``DrakeLcm``, or a pseudo-terminal), and :class:`EmulatedArm` / :func:`emulated_arm`: an
-  :class:`~drake_cable.hardware.emulator.ArmEmulator` thread on the arm end.
-* :func:`run_with_emulator`: one hardware run against an in-process emulated arm.
+  :class:`~drake_cable.emulator.arm.ArmEmulator` in this process on the arm end (a thread in real
+  time, or driven by the loop's lock-step clock).
+* :func:`run_with_emulator`: one hardware run against an emulated arm: by default in a child
+  process over a pseudo-terminal (:class:`~drake_cable.emulator.process.EmulatorProcess`), as a real
+  arm has its own computer.
 """
 
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +26,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from drake_cable.emulator.arm import ArmEmulator, EmulatorStats
+from drake_cable.emulator.lockstep import DirectArmClock
+from drake_cable.emulator.process import EmulatorProcess
 from drake_cable.errors import DrakeCableError, ScenarioError
 from drake_cable.hardware.transport import (
     FdPort,
@@ -161,12 +167,14 @@ def pty_link(hw) -> tuple[SerialTransport, SerialTransport, str]:
 # ------------------------------------------------------------------------------ diagram
 
 
-def build_hardware_diagram(scenario, *, transport=None, lcm=None):
+def build_hardware_diagram(scenario, *, transport=None, lcm=None, clock=None):
     """The hardware-mode diagram of ``scenario`` (see the module docstring).
 
     ``transport``: the controller end of a link to use (not closed by the diagram); ``lcm``: a
     ``DrakeLcm`` to open the LCM link on; else the link of ``scenario.hardware`` is opened (and closed
-    by ``CableRobotDiagram.close()``).
+    by ``CableRobotDiagram.close()``). ``clock``: an emulated arm's lock-step clock
+    (:mod:`drake_cable.emulator.lockstep`): the loop then runs as fast as the arm answers, not in
+    real time.
 
     Loggers (one sample per tick): ``reference``, ``state`` and ``estimate`` (the estimator's
     [q; q̇], model order), ``actuation``, ``diagnostics``, ``estimator``, ``hardware_status``,
@@ -189,7 +197,14 @@ def build_hardware_diagram(scenario, *, transport=None, lcm=None):
         transport = open_transport(hw, "controller", lcm=lcm)
     try:
         interface = HardwareInterface(
-            robot, transport, period, hw, q_initial=q0, known=estimator.fk.known, owns_transport=owns
+            robot,
+            transport,
+            period,
+            hw,
+            q_initial=q0,
+            known=estimator.fk.known,
+            owns_transport=owns,
+            clock=clock,
         )
     except ValueError as exc:
         if owns:
@@ -220,7 +235,7 @@ def build_hardware_diagram(scenario, *, transport=None, lcm=None):
     }
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    simulator.set_target_realtime_rate(hw.realtime_rate)
+    simulator.set_target_realtime_rate(0.0 if clock is not None else hw.realtime_rate)
     initial = simulator.get_mutable_context().Clone()
     built = dg.CableRobotDiagram(
         scenario,
@@ -246,19 +261,21 @@ def build_hardware_diagram(scenario, *, transport=None, lcm=None):
 
 @dataclass
 class EmulatedArm:
-    """An :class:`~drake_cable.hardware.emulator.ArmEmulator` thread and the controller end of its link.
+    """An :class:`~drake_cable.emulator.arm.ArmEmulator` in this process and the controller end of its link.
 
     Attributes:
-        emulator: the running emulator.
+        emulator: the emulator (a running thread in real time; idle until advanced in lock-step).
         transport: the controller end, for ``build_diagram(scenario, transport=...)``.
         via: ``"lcm"`` (in-process ``memq://``) or ``"serial"`` (a pseudo-terminal).
         device: the pty's slave path (serial), else "".
+        clock: the lock-step clock for ``build_diagram(..., clock=...)`` (lock-step), else None.
     """
 
     emulator: object
     transport: Transport
     via: str
     device: str = ""
+    clock: object = None
 
     def stop(self) -> None:
         """Stop the emulator (the arm stops answering; the links stay open)."""
@@ -277,11 +294,12 @@ class EmulatedArm:
         self.close()
 
 
-def emulated_arm(scenario, via: str = "lcm", *, config=None, start: bool = True) -> EmulatedArm:
+def emulated_arm(
+    scenario, via: str = "lcm", *, config=None, start: bool = True, lockstep: bool = False
+) -> EmulatedArm:
     """An emulated arm for ``scenario`` (its robot at q_initial, ``config`` or
-    ``scenario.hardware.emulator``) on a fresh in-process link, started in a thread."""
-    from drake_cable.hardware.emulator import ArmEmulator
-
+    ``scenario.hardware.emulator``) in this process on a fresh link: in real time it runs in a
+    thread (started unless ``start`` is False); in lock-step it is advanced by :attr:`EmulatedArm.clock`."""
     hw = scenario.hardware
     if via == "lcm":
         controller, arm = memq_link(hw)
@@ -291,39 +309,93 @@ def emulated_arm(scenario, via: str = "lcm", *, config=None, start: bool = True)
     else:
         raise ValueError(f"via: must be 'lcm' or 'serial', got {via!r}")
     try:
-        emulator = ArmEmulator.from_scenario(scenario, arm, config=config, background=hw.pin_threads)
+        emulator = ArmEmulator.from_scenario(scenario, arm, config=config)
     except BaseException:
         controller.close()
         arm.close()
         raise
-    if start:
+    clock = DirectArmClock(emulator) if lockstep else None
+    if start and not lockstep:
         emulator.start()
-    return EmulatedArm(emulator, controller, via, device)
+    return EmulatedArm(emulator, controller, via, device, clock)
+
+
+def _stats_summary(stats: dict, where: str) -> dict:
+    return {"where": where} | {
+        k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in stats.items()
+    }
 
 
 def run_with_emulator(
-    scenario, out_dir=None, *, via: str = "lcm", config=None, progress: bool = False
+    scenario,
+    out_dir=None,
+    *,
+    via: str = "serial",
+    process: bool = True,
+    lockstep: bool = False,
+    config=None,
+    progress: bool = False,
+    announce=None,
 ) -> tuple:
-    """Run the hardware scenario against an in-process emulated arm; returns ``(RunResult,
-    EmulatorStats)``. The summary gets an ``emulator`` section (its counters). With ``out_dir`` the
-    run's outputs are written as by ``run_scenario``."""
+    """Run the hardware scenario against an emulated arm; returns ``(RunResult, EmulatorStats)``.
+
+    ``process`` (default): the arm in a child process over a pseudo-terminal
+    (:class:`~drake_cable.emulator.process.EmulatorProcess`; ``via`` must be ``"serial"``); else in
+    this process over ``via`` (``"lcm"``: ``memq://``, or ``"serial"``). ``lockstep``: the arm's
+    clock follows the loop (the same result on any machine) instead of the wall clock. The
+    summary gets an ``emulator`` section (its counters). With ``out_dir`` the run's outputs are
+    written as by ``run_scenario``. ``announce``: called with one line naming the arm's process
+    once it serves (e.g. ``print``).
+    """
     from drake_cable.diagram import build_diagram
     from drake_cable.runner import simulate, write_run
 
     if scenario.mode != "hardware":
         scenario = scenario.replace(mode="hardware")
-    with emulated_arm(scenario, via, config=config, start=False) as arm:
-        built = build_diagram(scenario, transport=arm.transport)
-        arm.emulator.start()  # after the build: the link carries no backlog
-        try:
-            result = simulate(built, progress=progress)
-        finally:
-            built.close()
-            arm.stop()
-        stats = arm.emulator.stats
-    result.summary["emulator"] = {
-        k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in vars(stats).items()
-    }
+    if config is not None:
+        scenario = scenario.replace()
+        scenario.hardware.emulator = config
+    if process:
+        if via != "serial":
+            raise ValueError("an emulated arm in another process talks over serial (a pty): via='serial'")
+        with EmulatorProcess(scenario, lockstep=lockstep) as arm:
+            try:
+                transport = open_serial_transport(
+                    arm.device, "controller", baudrate=scenario.hardware.baudrate
+                )
+            except (OSError, ValueError) as exc:  # pyserial's SerialException is an OSError
+                state = "running" if arm.alive else f"ended with exit code {arm.process.returncode}"
+                raise HardwareError(
+                    f"cannot open the emulated arm's pty {arm.device} (its process {state}): {exc}"
+                ) from None
+            if announce is not None:
+                announce(f"emulated arm: child process {arm.pid} on {arm.device} ({arm.priority})")
+            try:
+                built = build_diagram(scenario, transport=transport, clock=arm.clock)
+                started = (lambda: announce("connected: the loop runs")) if announce is not None else None
+                try:
+                    result = simulate(built, progress=progress, on_start=started)
+                finally:
+                    built.close()
+            finally:
+                transport.close()
+            stats = arm.stop()
+        where = f"child process {arm.pid} ({arm.priority})"
+    else:
+        with emulated_arm(scenario, via, start=False, lockstep=lockstep) as arm:
+            built = build_diagram(scenario, transport=arm.transport, clock=arm.clock)
+            if not lockstep:
+                arm.emulator.start()  # after the build: the link carries no backlog
+            try:
+                result = simulate(built, progress=progress)
+            finally:
+                built.close()
+                arm.stop()
+            arm.emulator.stats.finish()
+            stats = arm.emulator.stats.as_dict()
+        where = "this process"
+    result.summary["emulator"] = _stats_summary(stats, where)
     if out_dir is not None:
         write_run(result, out_dir, scenario, built.robot)
-    return result, stats
+    known = {f.name for f in fields(EmulatorStats)}
+    return result, EmulatorStats(**{k: v for k, v in stats.items() if k in known})

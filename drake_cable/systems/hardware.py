@@ -27,7 +27,7 @@ stale output and no one-tick delay appears):
   t_k − lead); at the same time this system stores that same estimate (**sample**).
 * t_k + ``send_delay``: **send**. From the sampled estimate and the controller's new a*, the robot's
   forward dynamics over one period gives l_cmd = s₁(q_{k+1})
-  (:func:`~drake_cable.hardware.commands.length_command`, RK4 on the ``CableRobot`` terms), limited in
+  (:func:`~drake_cable.control.length_command.length_command`, RK4 on the ``CableRobot`` terms), limited in
   rate and with a* clipped to the actuation bounds, and ``CableCommand(utime, seq, lengths, tensions =
   f, efforts = τ, hold=False)`` is sent. Once the watchdog has tripped, hold commands with the last
   commanded lengths are sent instead.
@@ -40,24 +40,28 @@ times, latencies) are Python attributes: they are side effects of a real-time ru
 
 Events have side effects (they send and receive messages): a context is meant to be advanced once,
 in real time (``Simulator.set_target_realtime_rate``), as the hardware run loop does.
+
+**Lock-step** (a ``clock`` from :mod:`drake_cable.emulator.lockstep`, for an emulated arm): there is
+no reader thread and no wall-clock pacing; each receive event first advances the arm to its own
+time through the clock and then reads the link until the arm's status at that time is in. Arrival
+times are then the statuses' arm times, so latencies and the send schedule are in simulated time,
+and a run gives the same numbers on any machine.
 """
 
 from __future__ import annotations
 
 import collections
-import os
-import select
-import threading
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_cable.hardware.commands import length_command
+from drake_cable.control.length_command import length_command
+from drake_cable.hardware.link_reader import LinkReader, transport_fileno, wait_readable
 from drake_cable.hardware.messages import ArmStatus, CableCommand
 
-__all__ = ["HARDWARE_STATUS", "HW_STATUS", "HardwareInterface", "HardwareTiming", "LoopCpu"]
+__all__ = ["HARDWARE_STATUS", "HW_STATUS", "HardwareInterface", "HardwareTiming"]
 
 #: Names of the entries of the ``status`` output, in order.
 HARDWARE_STATUS = (
@@ -78,144 +82,41 @@ HARDWARE_STATUS = (
 HW_STATUS = {name: i for i, name in enumerate(HARDWARE_STATUS)}
 
 _NO_OFFSET = 1e300  # clock offset before the first status
-_SERIAL_WAIT = 0.005  # [s] reader thread: select() timeout on a file descriptor
-_POLL_INTERVAL = 5e-4  # [s] reader thread: poll interval of transports without one (LCM)
-
-
-class LoopCpu:
-    """Pin threads to the one CPU of this process's hardware loop (chosen once: the highest CPU the
-    process may use). Python threads share the interpreter lock; on a small machine, handing it
-    between threads on different cores costs more CPU than the loop's own work, and an in-process
-    emulator then falls behind real time. Linux only (a no-op elsewhere)."""
-
-    _cpu: int | None = None
-
-    @classmethod
-    def available(cls) -> bool:
-        return hasattr(os, "sched_setaffinity") and hasattr(os, "sched_getaffinity")
-
-    @classmethod
-    def pin(cls) -> set | None:
-        """Pin the calling thread; returns its previous CPU set (for :meth:`restore`), or None."""
-        if not cls.available():
-            return None
-        try:
-            previous = os.sched_getaffinity(0)
-            if cls._cpu is None or cls._cpu not in previous:
-                cls._cpu = max(previous)
-            os.sched_setaffinity(0, {cls._cpu})
-            return previous
-        except OSError:
-            return None
-
-    @staticmethod
-    def restore(previous: set | None) -> None:
-        if previous:
-            try:
-                os.sched_setaffinity(0, previous)
-            except OSError:
-                pass
-
-
-def _fileno(transport) -> int | None:
-    """A file descriptor to wait on for ``transport``'s incoming bytes, if it has one."""
-    inner = getattr(transport, "inner", transport)
-    port = getattr(inner, "port", None)
-    if port is None:
-        return None
-    try:
-        return int(port.fileno())
-    except Exception:  # noqa: BLE001 - FdPort or a port without fileno()
-        fd = getattr(port, "fd", None)
-        return fd if isinstance(fd, int) else None
-
-
-class _LinkReader:
-    """A daemon thread that receives statuses as they arrive and stamps their arrival time
-    (``time.perf_counter()``); the receive event drains them. It waits on the port's file
-    descriptor (serial), on the transport's ``incoming`` event (in-process links), or polls."""
-
-    def __init__(self, transport):
-        self.transport = transport
-        self.inbox: collections.deque = collections.deque()
-        self.error: str | None = None
-        self.cpu_time = 0.0  # CPU time of the thread [s] (when it ended)
-        self._stop = threading.Event()
-        self._fd = _fileno(transport)
-        self._incoming = getattr(transport, "incoming", None)
-        self._thread = threading.Thread(target=self._run, name="drake-cable-link-reader", daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        cpu0 = time.thread_time()
-        try:
-            self._loop()
-        finally:
-            self.cpu_time = time.thread_time() - cpu0
-
-    def _loop(self) -> None:
-        while not self._stop.is_set():
-            if self._incoming is not None:
-                self._incoming.clear()
-            try:
-                messages = self.transport.receive()
-            except Exception as exc:  # noqa: BLE001 - the link went away: record it, stop reading
-                self.error = f"{type(exc).__name__}: {exc}"
-                return
-            if messages:
-                now = time.perf_counter()
-                for msg in messages:
-                    self.inbox.append((now, msg))
-                continue
-            if self._fd is not None:
-                try:
-                    select.select([self._fd], [], [], _SERIAL_WAIT)
-                except (OSError, ValueError) as exc:
-                    self.error = f"{type(exc).__name__}: {exc}"
-                    return
-            elif self._incoming is not None:
-                self._incoming.wait(_SERIAL_WAIT)
-            else:
-                self._stop.wait(_POLL_INTERVAL)
-
-    def drain(self) -> list:
-        out = []
-        inbox = self.inbox
-        while inbox:
-            out.append(inbox.popleft())
-        return out
-
-    @property
-    def alive(self) -> bool:
-        return self._thread.is_alive()
-
-    def stop(self, timeout: float = 1.0) -> None:
-        self._stop.set()
-        self._thread.join(timeout)
+#: [s] lock-step: longest wait for the arm's status once the clock has answered (it is in the
+#: link's buffers by then; this only bounds a broken link).
+_LOCKSTEP_READ_TIMEOUT = 30.0
 
 
 @dataclass
 class HardwareTiming:
-    """Wall-clock records of one run (``time.perf_counter()`` seconds).
+    """Timing records of one run [s]: wall clock (``time.perf_counter()``) in real time, the
+    diagram's time in lock-step.
 
     Attributes:
-        send_times: wall time of every command sent (just before ``send()``), in order.
-        command_compute: wall time spent computing each command (forward dynamics, limits, message),
-            from the start of the send event to the ``send()`` call.
+        send_times: time of every command sent (just before ``send()``), in order.
+        send_done: time each ``send()`` returned.
+        command_compute: wall time spent computing each command (forward dynamics, limits,
+            message), from the start of the send event to the ``send()`` call.
+        tick_starts: the diagram time of each command's tick t_k = (its send time − send_delay).
         latencies: per acknowledged command, send → arrival of the first status whose
-            ``command_seq`` is at least that command's seq [s].
+            ``command_seq`` is at least that command's seq.
+        anchor: the wall time at which the diagram's time 0 was (set by the run loop), or None.
     """
 
     send_times: list = field(default_factory=list)
+    send_done: list = field(default_factory=list)
     command_compute: list = field(default_factory=list)
+    tick_starts: list = field(default_factory=list)
     latencies: list = field(default_factory=list)
     unacknowledged: collections.deque = field(default_factory=collections.deque)
+    anchor: float | None = None
 
     def clear(self) -> None:
-        self.send_times.clear()
-        self.command_compute.clear()
+        for records in (self.send_times, self.send_done, self.command_compute, self.tick_starts):
+            records.clear()
         self.latencies.clear()
         self.unacknowledged.clear()
+        self.anchor = None
 
     def acknowledge(self, command_seq: int, arrival: float) -> None:
         pending = self.unacknowledged
@@ -227,6 +128,15 @@ class HardwareTiming:
         if len(self.send_times) < 2:
             return np.zeros(0)
         return np.abs(np.diff(np.asarray(self.send_times)) - period)
+
+    def deadline_overruns(self, period: float) -> np.ndarray:
+        """Per command: how far its ``send()`` ended after its tick's period ended [s] (positive:
+        a deadline miss), against :attr:`anchor`; empty without an anchor."""
+        if self.anchor is None or not self.send_done:
+            return np.zeros(0)
+        k = min(len(self.send_done), len(self.tick_starts))
+        ends = self.anchor + np.asarray(self.tick_starts[:k]) + period
+        return np.asarray(self.send_done[:k]) - ends
 
 
 class HardwareInterface(LeafSystem):
@@ -241,6 +151,8 @@ class HardwareInterface(LeafSystem):
         known: model indices of the estimator's known coordinates, which the arm reports as joint
             encoders (must be directly actuated coordinates); default ``robot.actuated_coordinates``.
         owns_transport: :meth:`close` closes the transport.
+        clock: a lock-step clock (:mod:`drake_cable.emulator.lockstep`) of an emulated arm; None:
+            real time.
     """
 
     def __init__(
@@ -253,6 +165,7 @@ class HardwareInterface(LeafSystem):
         q_initial,
         known=None,
         owns_transport: bool = True,
+        clock=None,
     ):
         super().__init__()
         if getattr(transport, "role", "controller") != "controller":
@@ -261,6 +174,7 @@ class HardwareInterface(LeafSystem):
         self.transport = transport
         self.owns_transport = owns_transport
         self.config = config
+        self.arm_clock = clock
         self.period = float(period)
         if not self.period > 0:
             raise ValueError(f"period must be > 0, got {period}")
@@ -285,6 +199,7 @@ class HardwareInterface(LeafSystem):
         self._k = k = len(self.known)
         self._bounds = robot.actuation_bounds()
         l0 = robot.cable_lengths(q0)
+        self._warm_up(q0, l0)
         self._actuation = self.DeclareVectorInputPort("actuation", m + p)
         self._state = self.DeclareVectorInputPort("state_estimate", 2 * n)
         self._meas = self.DeclareDiscreteState(np.concatenate([l0, q0[self.known], np.full(m, np.nan)]))
@@ -316,8 +231,35 @@ class HardwareInterface(LeafSystem):
         #: the first problem seen with a rejected status / the last link error (for messages)
         self.last_rejection: str | None = None
         self.link_error: str | None = None
-        self._reader: _LinkReader | None = None
+        self._reader: LinkReader | None = None
+        self._event_time = 0.0  # lock-step: the diagram time of the event being handled
         self._rejected_base = 0  # the transport's count at connect(): a run counts its own rejections
+
+    @property
+    def lockstep(self) -> bool:
+        """Whether the arm runs on a lock-step clock (module docstring)."""
+        return self.arm_clock is not None
+
+    def _warm_up(self, q0: np.ndarray, l0: np.ndarray) -> None:
+        """One command computation before the loop starts, so that its compiled kernels are loaded
+        (a cold cache compiles them: seconds, far longer than a control period)."""
+        a_min, a_max = self._bounds
+        a = np.clip(np.zeros(self._m + self._p), np.nan_to_num(a_min), np.nan_to_num(a_max))
+        length_command(
+            self.robot,
+            q0,
+            np.zeros(self._n),
+            a,
+            self.period,
+            previous_lengths=l0,
+            max_length_rate=self.config.max_length_rate,
+            substeps=self.config.forward_dynamics_substeps,
+            bounds=self._bounds,
+        )
+
+    def _stamp(self) -> float:
+        """The time of a timing record: wall clock in real time, diagram time in lock-step."""
+        return self._event_time if self.lockstep else self.clock()
 
     # ------------------------------------------------------------------ outputs
 
@@ -349,18 +291,44 @@ class HardwareInterface(LeafSystem):
             return f"{msg.num_joints} joint positions, the model has {self._p} directly actuated joints"
         return None
 
-    def _arrivals(self) -> list:
+    def _receive_now(self) -> list:
+        try:
+            return self.transport.receive()
+        except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
+            self.link_error = f"receive: {type(exc).__name__}: {exc}"
+            return []
+
+    def _arrivals(self, t: float, command_seq: int) -> list:
+        """(arrival time, message) of everything that arrived for the receive event at ``t``."""
+        if self.lockstep:
+            return self._lockstep_arrivals(t, command_seq)
         if self._reader is not None:
             if self._reader.error and not self.link_error:
                 self.link_error = f"receive: {self._reader.error}"
             return self._reader.drain()
-        try:
-            messages = self.transport.receive()
-        except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
-            self.link_error = f"receive: {type(exc).__name__}: {exc}"
-            return []
         now = self.clock()
-        return [(now, msg) for msg in messages]
+        return [(now, msg) for msg in self._receive_now()]
+
+    def _lockstep_arrivals(self, t: float, command_seq: int) -> list:
+        """Lock-step: advance the arm to ``t`` and read until its status at ``t`` is in; the
+        arrival time of each status is its own arm time."""
+        target = self.arm_clock.advance(t, command_seq)
+        if target is None:
+            error = getattr(self.arm_clock, "error", None)
+            if error and not self.link_error:
+                self.link_error = error
+        fd = transport_fileno(self.transport)
+        messages = []
+        deadline = time.monotonic() + _LOCKSTEP_READ_TIMEOUT
+        while True:
+            messages += self._receive_now()
+            if target is None or any(getattr(m, "seq", -1) >= target for m in messages):
+                break
+            if self.link_error or time.monotonic() >= deadline:
+                self.link_error = self.link_error or f"lock-step: the arm's status {target} did not arrive"
+                break
+            wait_readable(self.transport, fd, 0.005)
+        return [(getattr(m, "utime", 0) * 1e-6, m) for m in messages]
 
     def _accept(self, arrivals, status: np.ndarray, offset: np.ndarray):
         """The newest valid status of ``arrivals`` (updating ``status`` counters and the clock
@@ -379,7 +347,7 @@ class HardwareInterface(LeafSystem):
             self.timing.acknowledge(msg.command_seq, arrival)
             offset[0] = min(offset[0], arrival - msg.utime * 1e-6)  # the least-delayed arrival
         if newest is not None and offset[0] < _NO_OFFSET:
-            age = self.clock() + self.config.receive_lead - (newest.utime * 1e-6 + offset[0])
+            age = self._stamp() + self.config.receive_lead - (newest.utime * 1e-6 + offset[0])
             status[HW_STATUS["measurement_age"]] = age
         return newest
 
@@ -395,39 +363,35 @@ class HardwareInterface(LeafSystem):
         status[HW_STATUS["connected"]] = 1.0
 
     def connect(self, context, timeout: float | None = None) -> bool:
-        """Start the reader thread and wait (≤ ``timeout`` s, default ``connect_timeout``) for the
-        arm's first valid status; store it as the t_0 measurement in ``context`` (this system's,
-        mutable). The last commanded lengths start at the measured ones. What arrived before this
-        call (a backlog of old statuses, partial frames from a full buffer) is discarded and not
-        counted. Returns whether a status came.
+        """Wait (≤ ``timeout`` s, default ``connect_timeout``) for the arm's first valid status
+        and store it as the t_0 measurement in ``context`` (this system's, mutable); in real time
+        this starts the reader thread first. The last commanded lengths start at the measured
+        ones. What arrived before this call (a backlog of old statuses, partial frames from a full
+        buffer) is discarded and not counted. Returns whether a status came.
         """
         timeout = self.config.connect_timeout if timeout is None else float(timeout)
         self.timing.clear()
         self.last_rejection = None
         self.link_error = None
-        if self._reader is None or not self._reader.alive:
-            try:
-                self.transport.receive()  # the backlog
-            except Exception as exc:  # noqa: BLE001 - recorded; no status will come
-                self.link_error = f"receive: {type(exc).__name__}: {exc}"
-            self._rejected_base = self.transport.frames_rejected
-            self._reader = _LinkReader(self.transport)
-        else:
-            self._reader.drain()
-            self._rejected_base = self.transport.frames_rejected
+        self._event_time = 0.0
+        self._receive_now()  # the backlog
+        self._rejected_base = self.transport.frames_rejected
+        if not self.lockstep and (self._reader is None or not self._reader.alive):
+            self._reader = LinkReader(self.transport)
         xd = context.get_mutable_discrete_state()
         status = xd.get_vector(self._status).get_value().copy()
         meas = xd.get_vector(self._meas).get_value().copy()
         offset = np.array([_NO_OFFSET])
-        deadline = time.perf_counter() + timeout
-        newest = None
-        while newest is None:
-            newest = self._accept(self._arrivals(), status, offset)
-            if newest is not None or time.perf_counter() >= deadline:
-                break
-            if self._reader.error:
-                break
-            time.sleep(0.001)
+        if self.lockstep:
+            newest = self._accept(self._lockstep_arrivals(0.0, -1), status, offset)
+        else:
+            deadline = time.perf_counter() + timeout
+            newest = None
+            while newest is None:
+                newest = self._accept(self._arrivals(0.0, -1), status, offset)
+                if newest is not None or time.perf_counter() >= deadline or self._reader.error:
+                    break
+                time.sleep(0.001)
         if newest is not None:
             self._store(newest, meas, status)
             xd.get_mutable_vector(self._meas).SetFromVector(meas)
@@ -446,23 +410,28 @@ class HardwareInterface(LeafSystem):
             self._reader = None
 
     def close(self) -> None:
-        """Stop the reader and close the transport if this system owns it."""
+        """Stop the reader and close the transport if this system owns it (and the clock)."""
         self.disconnect()
+        if self.arm_clock is not None:
+            self.arm_clock.close()
         if self.owns_transport and not self.transport.closed:
             self.transport.close()
 
     def _transmit(self, cmd: CableCommand, status: np.ndarray, t_start: float | None) -> None:
         """Send ``cmd``; record its timing unless ``t_start`` is None (an out-of-loop command)."""
         if t_start is not None:
-            now = time.perf_counter()  # before send(): the ack may arrive before send() returns
+            now = self._stamp()  # before send(): the ack may arrive before send() returns
             self.timing.send_times.append(now)
-            self.timing.command_compute.append(now - t_start)
+            self.timing.tick_starts.append(self._event_time - self.config.send_delay)
+            self.timing.command_compute.append(time.perf_counter() - t_start)
             self.timing.unacknowledged.append((cmd.seq, now))
         try:
             self.transport.send(cmd)
         except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
             status[HW_STATUS["link_errors"]] += 1
             self.link_error = f"send: {type(exc).__name__}: {exc}"
+        if t_start is not None:
+            self.timing.send_done.append(self.clock())
         status[HW_STATUS["command_seq"]] = cmd.seq
         if cmd.hold:
             status[HW_STATUS["hold_commands"]] += 1
@@ -470,11 +439,14 @@ class HardwareInterface(LeafSystem):
     def send_hold(self, context) -> None:
         """Send a hold command (the last commanded lengths, ``hold=True``) now, e.g. at the end of a
         run or on Ctrl-C; ``context`` is this system's (mutable) context. Not part of the loop's
-        timing records."""
+        timing records. In lock-step the arm is then advanced one period, so that it applies it."""
         xd = context.get_mutable_discrete_state()
         status = xd.get_vector(self._status).get_value().copy()
-        self._transmit(self._hold_command(context, status), status, None)
+        cmd = self._hold_command(context, status)
+        self._transmit(cmd, status, None)
         xd.get_mutable_vector(self._status).SetFromVector(status)
+        if self.lockstep:
+            self.arm_clock.advance(max(context.get_time(), cmd.utime * 1e-6) + self.period, cmd.seq)
 
     def _hold_command(self, context, status) -> CableCommand:
         m = self._m
@@ -496,10 +468,12 @@ class HardwareInterface(LeafSystem):
     # ------------------------------------------------------------------ events
 
     def _receive(self, context, discrete_state) -> None:
+        self._event_time = context.get_time()
         status = discrete_state.get_vector(self._status).get_value().copy()
         meas = discrete_state.get_vector(self._meas).get_value().copy()
         offset = discrete_state.get_vector(self._clock_offset).get_value().copy()
-        newest = self._accept(self._arrivals(), status, offset)
+        arrivals = self._arrivals(self._event_time, int(status[HW_STATUS["command_seq"]]))
+        newest = self._accept(arrivals, status, offset)
         if newest is not None:
             self._store(newest, meas, status)
             discrete_state.get_mutable_vector(self._meas).SetFromVector(meas)
@@ -516,6 +490,7 @@ class HardwareInterface(LeafSystem):
 
     def _send(self, context, discrete_state) -> None:
         t_start = time.perf_counter()
+        self._event_time = context.get_time()
         status = discrete_state.get_vector(self._status).get_value().copy()
         if status[HW_STATUS["watchdog"]] >= 0.5:
             cmd = self._hold_command(context, status)

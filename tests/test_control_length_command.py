@@ -6,7 +6,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_cable.hardware.commands import (
+from drake_cable.control.length_command import (
     clip_actuation,
     forward_dynamics_acceleration,
     forward_dynamics_step,
