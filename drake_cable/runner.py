@@ -347,6 +347,21 @@ def loop_timing(built: CableRobotDiagram, trace: dict, cpu_share: float | None =
     return out
 
 
+def _loop_lag(hw, t: float, wall0: float) -> str | None:
+    """Real time: the failure reason when the loop is more than ``max_loop_lag`` behind the wall
+    clock at diagram time ``t`` (anchored at ``wall0``), else None."""
+    if hw.lockstep:
+        return None
+    cfg = hw.config
+    lag = time.perf_counter() - wall0 - t / cfg.realtime_rate
+    if lag <= cfg.max_loop_lag:
+        return None
+    return (
+        f"deadline: the loop fell {lag * 1e3:.0f} ms behind real time (max_loop_lag "
+        f"{cfg.max_loop_lag * 1e3:.0f} ms; a busy machine without real-time priority?); hold commands sent"
+    )
+
+
 class _StopSignals:
     """While a hardware loop runs in the main thread, SIGINT (unless ignored) and SIGTERM set a flag
     that the loop checks after every tick, instead of raising inside a callback (an exception
@@ -470,6 +485,10 @@ def _simulate_hardware(
                         break
                     if stop.reason() is not None:
                         failure_reason, failure_time = stop.reason(), (k - 1) * period
+                        break
+                    lag = _loop_lag(hw, k * period, wall0)
+                    if lag is not None:
+                        failure_reason, failure_time = lag, (k - 1) * period
                         break
                     if bar is not None:
                         bar.update(1)

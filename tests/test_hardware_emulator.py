@@ -128,11 +128,15 @@ def test_fault_injection():
         emulator.send_status()
     assert controller.receive() == [] and emulator.stats.statuses_dropped == 5
 
-    emulator, controller = make(stop_after=0.01)
-    emulator.send_status()
+    emulator, controller = make(stop_after=0.01)  # counted from the first command
     emulator.advance_to(0.02)
     emulator.send_status()
-    assert len(controller.receive()) == 1
+    controller.send(command(emulator, 0, emulator.robot.cable_lengths(Q0)))
+    emulator.advance_to(0.025)
+    emulator.send_status()
+    emulator.advance_to(0.04)
+    emulator.send_status()
+    assert [s.command_seq for s in controller.receive()] == [-1, 0]
 
     emulator, controller = make(corrupt_probability=1.0)  # LCM: truncated messages
     for _ in range(4):

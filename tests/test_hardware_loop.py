@@ -242,7 +242,7 @@ def test_cli_run_emulate_real_time(tmp_path):
     assert run.returncode in (0, 1), run.stdout + run.stderr
     assert "emulated arm in a child process" in run.stdout and "loop [ms]: tick p50" in run.stdout
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["success"] or summary["failure_reason"].startswith("watchdog")
+    assert summary["success"] or summary["failure_reason"].startswith(("watchdog", "deadline"))
     assert summary["emulator"]["where"].startswith("child process")
     assert summary["loop_timing_ms"]["clock"] == "real time"
     assert "deadline_misses" in summary["loop_timing_ms"] and summary["emulator"]["statuses_sent"] > 0
@@ -399,8 +399,8 @@ def test_the_emulator_process_never_outlives_the_run(how, tmp_path):
         return
     out = proc.stdout.read()
     summary = json.loads((tmp_path / "summary.json").read_text())
-    if how == "failure":
-        assert code == 1 and summary["failure_reason"].startswith("watchdog"), out
+    if how == "failure":  # the lost arm, or a machine so busy that the loop fell behind first
+        assert code == 1 and summary["failure_reason"].startswith(("watchdog", "deadline")), out
     else:
         assert code == 130, out
         assert summary["failure_reason"].startswith("interrupted")

@@ -56,8 +56,9 @@ def make_status(seq=0, m=8, p=6, tensions=True):
     )
 
 
-def poll(transport, count=1, timeout=2.0):
-    """Receive until ``count`` messages arrived or ``timeout`` [s] passed."""
+def poll(transport, count=1, timeout=30.0):
+    """Receive until ``count`` messages arrived or ``timeout`` [s] passed (a generous bound: it
+    only catches a message that never comes)."""
     out = []
     deadline = time.monotonic() + timeout
     while len(out) < count and time.monotonic() < deadline:
@@ -220,7 +221,7 @@ def test_fd_port_on_pty_master_before_the_slave_is_opened():
         assert port.read(100) == b""  # EIO (no slave open yet) reads as "nothing"
         with serial.Serial(path, 1_000_000, timeout=0) as s:
             s.write(struct.pack("<4B", 0xA5, 0x5A, 0x0A, 0x0D))  # raw: no CR/LF translation, no echo
-            deadline = time.monotonic() + 2.0
+            deadline = time.monotonic() + 30.0
             data = b""
             while len(data) < 4 and time.monotonic() < deadline:
                 data += port.read(16)

@@ -27,6 +27,7 @@ def test_notebook_is_stored_without_outputs(path):
         assert cell.get("execution_count") is None, f"{path.name}: code cell {i} has an execution count"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs_in_quick_mode(path, tmp_path, monkeypatch):
     # The kernel inherits os.environ when it starts.

@@ -51,6 +51,7 @@ def test_the_shipped_study_lists_the_nine_cases_of_table_iv():
     assert study.feedback.mode == "measured"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("quick", [True])
 def test_quick_study_writes_all_nine_rows(tmp_path, quick):
     rows = run_study("table4", tmp_path, quick=quick)

@@ -15,7 +15,7 @@ when a cable is at its limit. A ``hold`` command freezes the winch set-points at
 lengths (feed-forward and efforts stay those of the last command); so does the arm's own watchdog
 (no valid command for ``command_timeout``). Fault injection: dropped statuses, added delay,
 corrupted frames (serial: a flipped payload byte, caught by the CRC; LCM: a truncated message),
-stop answering after ``stop_after``.
+stop answering ``stop_after`` seconds after the first command (the arm dies in operation).
 
 The arm starts at rest at the scenario's q_initial, holding it with the minimum-norm static
 tensions (winches at l(q₀), feed-forward = those tensions), so it is in equilibrium before the
@@ -75,7 +75,9 @@ class EmulatorStats:
     """Counters of an emulator run.
 
     ``wake_late_*``: how late the real-time loop woke after a status was due [s] (the scheduler's
-    latency plus the loop's own work), ``status_rate_hz``: statuses sent per second of serving.
+    latency plus the loop's own work), ``status_rate_hz``: statuses sent per second while
+    commands came (from the first command applied to the last; before a controller is there a
+    pty may not take them), else per second of serving.
     """
 
     statuses_sent: int = 0
@@ -98,13 +100,17 @@ class EmulatorStats:
     clock: str = "real time"  # or "lock-step"
     priority: str = "normal"
     link_error: str = ""
+    _commanded: list = field(default_factory=lambda: [None, None], repr=False)  # (t, sent) first, last
     _wake_late: collections.deque = field(
         default_factory=lambda: collections.deque(maxlen=100_000), repr=False
     )
 
     def finish(self) -> None:
         """Fill in the derived figures (rate, wake-up percentiles)."""
-        if self.served > 0:
+        first, last = self._commanded
+        if first is not None and last is not None and last[0] > first[0]:
+            self.status_rate_hz = (last[1] - first[1]) / (last[0] - first[0])
+        elif self.served > 0:
             self.status_rate_hz = self.statuses_sent / self.served
         if self._wake_late:
             late = np.asarray(self._wake_late)
@@ -115,6 +121,7 @@ class EmulatorStats:
         """Plain data (JSON-ready), without the raw wake-up records."""
         out = asdict(self)
         out.pop("_wake_late", None)
+        out.pop("_commanded", None)
         return {k: (float(v) if isinstance(v, np.floating) else v) for k, v in out.items()}
 
 
@@ -220,6 +227,7 @@ class ArmEmulator:
         self._holding = False
         self._last_command_seq = -1
         self._last_command_time: float | None = None
+        self._first_command_time: float | None = None
         self._status_seq = 0
         self._next_status = 0.0  # arm time of the next regular status [s]
         self._delayed: collections.deque = collections.deque()
@@ -283,7 +291,14 @@ class ArmEmulator:
         self.physics.set_command(command)
         self._last_command_seq = cmd.seq
         self._last_command_time = now
-        self.stats.commands_applied += 1
+        if self._first_command_time is None:
+            self._first_command_time = now
+        stats = self.stats
+        stats.commands_applied += 1
+        mark = (time.monotonic(), stats.statuses_sent)
+        if stats._commanded[0] is None:
+            stats._commanded[0] = mark
+        stats._commanded[1] = mark
 
     def _receive(self) -> list:
         try:
@@ -432,7 +447,11 @@ class ArmEmulator:
 
     def _answering(self, now: float) -> bool:
         cfg = self.config
-        if cfg.stop_after > 0 and now >= cfg.stop_after:
+        if (
+            cfg.stop_after > 0
+            and self._first_command_time is not None
+            and now >= self._first_command_time + cfg.stop_after
+        ):
             self._stopped_answering = True
         return not self._stopped_answering
 

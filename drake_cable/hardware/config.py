@@ -52,7 +52,8 @@ class EmulatorConfig:
         added_delay: extra latency of every status message [s] (fault injection).
         corrupt_probability: probability that a status frame is sent with a damaged byte (fault
             injection; the controller must reject and count it).
-        stop_after: stop answering after this many seconds (0: never; fault injection).
+        stop_after: stop answering this many seconds after the first command (0: never; fault
+            injection: the arm dies in operation).
         seed: seed of the fault-injection random numbers.
     """
 
@@ -89,6 +90,9 @@ class HardwareConfig:
         watchdog_periods: the watchdog trips when no valid status arrived for this many control
             periods; the controller then sends hold commands and the run ends as a failure.
         connect_timeout: how long a run waits for the arm's first status [s].
+        max_loop_lag: the loop protects its deadline: when it falls this far behind the wall
+            clock (it did not get the CPU, or a tick took too long) the run ends as the failure
+            "deadline" with hold commands, instead of running late [s].
         max_length_rate: largest commanded cable-length rate [m/s]; faster commands are clipped.
         realtime_rate: target real-time rate of the loop (1.0: wall clock; other values only for
             debugging, the arm runs in real time).
@@ -116,6 +120,7 @@ class HardwareConfig:
     baudrate: int = DEFAULT_BAUDRATE
     watchdog_periods: int = 10
     connect_timeout: float = 2.0
+    max_loop_lag: float = 0.05
     max_length_rate: float = 0.5
     realtime_rate: float = 1.0
     receive_lead: float = 0.0005
@@ -156,6 +161,8 @@ def hardware_problems(hw: HardwareConfig, period: float | None = None) -> list[t
         bad("baudrate", f"must be a positive integer, got {hw.baudrate}")
     if not (isinstance(hw.watchdog_periods, int) and hw.watchdog_periods >= 1):
         bad("watchdog_periods", f"must be an integer >= 1, got {hw.watchdog_periods}")
+    if not _positive(hw.max_loop_lag):
+        bad("max_loop_lag", f"must be positive [s], got {hw.max_loop_lag}")
     if not _positive(hw.connect_timeout):
         bad("connect_timeout", f"must be positive [s], got {hw.connect_timeout}")
     if not _positive(hw.max_length_rate):
