@@ -16,7 +16,6 @@ def _cmd_describe(args) -> int:
     robot = load_robot(args.robot)
     q = robot.q_initial if args.q is None else np.array(args.q, dtype=float)
     np.set_printoptions(precision=5, suppress=True, linewidth=110)
-    space = robot.spec.operational_space
     print(f"robot: {robot.name}  ({robot.spec.source})")
     print(f"  n = {robot.n} joints, m = {robot.m} cables, p = {robot.p} direct actuators, r = {robot.r}")
     print(f"  coordinates: {', '.join(robot.coordinate_names)}")
@@ -25,11 +24,7 @@ def _cmd_describe(args) -> int:
     for name, length in zip(robot.cable_names, robot.cable_lengths(q)):
         print(f"    {name:>6}: {length:.4f}")
     x = robot.operational_coordinates(q)
-    label = (
-        "tip pose [m, rad] (x, y, z, roll, pitch, yaw)"
-        if space.type == "pose"
-        else f"tip position [m] ({space.axes})"
-    )
+    label = f"operational coordinates [m, rad] ({', '.join(robot.operational_space.labels)})"
     print(f"  {label}: {x}")
     a_min, a_max = robot.actuation_bounds()
     print(f"  tension bounds [N]: {a_min[: robot.m]} .. {a_max[: robot.m]}")

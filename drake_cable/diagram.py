@@ -29,22 +29,6 @@ from drake_cable.systems.controller import ReactiveController
 from drake_cable.systems.robot_plant import add_cable_robot
 
 
-class _AxesTrajectory(tr.Trajectory):
-    """A 3-D position trajectory restricted to some world axes (operational spaces with a
-    subset of x, y, z)."""
-
-    def __init__(self, inner: tr.Trajectory, rows: np.ndarray):
-        self.inner = inner
-        self.rows = rows
-        self.dimension = len(rows)
-        self.duration = inner.duration
-        self.is_pose = False
-
-    def _evaluate(self, t):
-        x, xd, xdd = self.inner.evaluate(t)
-        return x[self.rows], xd[self.rows], xdd[self.rows]
-
-
 def _kwargs(config: TrajectoryConfig, names: tuple[str, ...]) -> dict:
     return {k: getattr(config, k) for k in names if getattr(config, k) is not None}
 
@@ -87,12 +71,15 @@ def make_trajectory(config: TrajectoryConfig, robot: CableRobot, q0: np.ndarray)
                 ),
             }[shape]()
             position = tr.PathTrajectory(path, start, T)
-        if robot.spec.operational_space.type == "pose":
+        space, orientation = robot.operational_space, None
+        if space.has_orientation:
             terms = robot.tick_terms(q0, np.zeros(robot.n), link_segments=False)
             o = config.orientation
-            return tr.PoseTrajectory(position, tr.OrientationPath(terms.R, o.axis, o.amplitude, o.cycles))
-        rows = np.array(["xyz".index(a) for a in robot.spec.operational_space.axes])
-        return position if len(rows) == 3 else _AxesTrajectory(position, rows)
+            orientation = tr.OrientationPath(terms.R, o.axis, o.amplitude, o.cycles)
+        starts = robot.operational_points(q0)
+        return tr.operational_trajectory(
+            position, starts, space.point_rows, orientation, space.orientation_axes
+        )
     except (TrajectoryError, TypeError) as exc:
         raise ScenarioError(f"trajectory ({shape}): {exc}") from None
 

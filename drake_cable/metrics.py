@@ -1,10 +1,11 @@
 """Run metrics: the summary numbers of one trajectory run (TCST 2023 Table IV's indicators
 and more), computed from a trace.
 
-* ``rmse``: per operational axis √(mean_k e_k²): ``x, y, z`` [m] for positions; for a pose also
-  ``rot_x, rot_y, rot_z`` [rad], the components of the rotation-vector error log(R_d Rᵀ).
-* ``max_tracking_error``: max_k ‖e_k‖ of the position part [m] (``max_orientation_error``: of
-  the rotation part [rad], pose spaces only).
+* ``rmse``: per operational row √(mean_k e_k²): ``x, y, z`` [m] for point rows (``points[i].x``
+  for stacked points); for orientation rows ``rot_x, rot_y, rot_z`` [rad], the components of the
+  rotation-vector error log(R_d Rᵀ) (``robot.operational_space.error_labels``).
+* ``max_tracking_error``: max_k ‖e_k‖ of the point rows [m] (None without point rows;
+  ``max_orientation_error``: of the orientation rows [rad], spaces with orientation rows only).
 * ``mean_cable_force_norm``: mean_k ‖f_k‖₂ [N]; ``mean_direct_actuation_norm``: mean_k ‖τ_k‖₂
   (mixed N and N·m, as in the paper), None for an MCDR.
 * ``controller_time_ms``: mean, p50, p99, max of the controller's tick time (wall clock).
@@ -23,20 +24,18 @@ def _stat(values: np.ndarray) -> float | None:
 
 
 def tracking_errors(robot, x: np.ndarray, x_d: np.ndarray, rotations: np.ndarray | None) -> np.ndarray:
-    """(N, r) errors e_k: x_d − x, with rotation-vector rows for a pose space."""
+    """(N, r) errors e_k: x_d − x, with rotation-vector rows for the orientation rows."""
     from drake_cable.control.tracking import tracking_error
 
-    pose = robot.spec.operational_space.type == "pose"
-    if not pose:
+    space = robot.operational_space
+    if not space.has_orientation:
         return x_d - x
-    return np.array([tracking_error(x[k], rotations[k], x_d[k], True) for k in range(len(x))])
+    orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
+    return np.array([tracking_error(x[k], rotations[k], x_d[k], orientation) for k in range(len(x))])
 
 
 def axis_names(robot) -> list[str]:
-    op = robot.spec.operational_space
-    if op.type == "pose":
-        return ["x", "y", "z", "rot_x", "rot_y", "rot_z"]
-    return list(op.axes)
+    return list(robot.operational_space.error_labels)
 
 
 def summarize(robot, trace: dict) -> dict:
@@ -45,7 +44,7 @@ def summarize(robot, trace: dict) -> dict:
     a = trace["a"]
     diag = trace["diagnostics"]
     N = len(trace["t"])
-    pose = robot.spec.operational_space.type == "pose"
+    space = robot.operational_space
     summary: dict = {"ticks": N}
     if N == 0:
         summary.update(
@@ -60,10 +59,13 @@ def summarize(robot, trace: dict) -> dict:
         return summary
     names = axis_names(robot)
     summary["rmse"] = {name: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, name in enumerate(names)}
-    position = e[:, :3] if pose else e
-    summary["max_tracking_error"] = float(np.max(np.linalg.norm(position, axis=1)))
-    if pose:
-        summary["max_orientation_error"] = float(np.max(np.linalg.norm(e[:, 3:], axis=1)))
+    position = e[:, space.position_rows]
+    summary["max_tracking_error"] = (
+        float(np.max(np.linalg.norm(position, axis=1))) if len(space.position_rows) else None
+    )
+    if space.has_orientation:
+        orientation = e[:, space.orientation_rows]
+        summary["max_orientation_error"] = float(np.max(np.linalg.norm(orientation, axis=1)))
     f = a[:, : robot.m]
     summary["mean_cable_force_norm"] = float(np.mean(np.linalg.norm(f, axis=1)))
     summary["mean_direct_actuation_norm"] = (

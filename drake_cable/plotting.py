@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 
 from drake_cable.control.reactive import DIAG
-from drake_cable.metrics import axis_names
 
 
 def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, squeeze=True):
@@ -43,17 +42,16 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     title = f"{summary.get('scenario', '')} ({robot.name})"
     written = []
 
-    names = axis_names(robot)
     r = robot.r
     fig, axes = new_figure(r + 1, 1, figsize=(8, 1.6 * (r + 1)), sharex=True)
     for i in range(r):
         ax = axes[i]
         ax.plot(t, tr["x_d"][:, i], "k--", lw=1, label="reference")
         ax.plot(t, tr["x"][:, i], lw=1.2, label="actual")
-        ax.set_ylabel(names[i] if i < 3 or r != 6 else ["roll", "pitch", "yaw"][i - 3])
+        ax.set_ylabel(robot.operational_space.labels[i])
         _failure_line(ax, summary)
     axes[0].legend(loc="upper right", fontsize=8)
-    pos = tr["e"][:, :3] if r == 6 else tr["e"]
+    pos = tr["e"][:, robot.operational_space.position_rows]
     axes[-1].plot(t, np.linalg.norm(pos, axis=1) * 1e3, lw=1)
     axes[-1].set_ylabel("‖e‖ [mm]")
     axes[-1].set_xlabel("t [s]")

@@ -189,7 +189,7 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
     x_d = reference[:, :r]
     frames = [robot.operational_frame(qk) for qk in q]
     x = np.array([f[0] for f in frames]).reshape(keep, r)
-    rotations = np.array([f[1] for f in frames]) if robot.r == 6 and keep else None
+    rotations = np.array([f[1] for f in frames]) if robot.operational_space.has_orientation and keep else None
     e = tracking_errors(robot, x, x_d, rotations).reshape(keep, r)
     extra = {}
     for name in (

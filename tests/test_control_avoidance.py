@@ -127,7 +127,7 @@ def test_interference_gradient_through_a_pulley_leaving_point(branching):
     f = InterferenceAvoidance(branching, InterferenceSettings(enabled=True, cable_bodies=["hub"]), 0.01)
     q = branching.q_initial
     t = terms_at(branching, q)
-    pulley_segment = int(np.flatnonzero(branching.cables.segment_cable == 2)[0])
+    pulley_segment = int(np.flatnonzero(branching.cable_tables.segment_cable == 2)[0])
     pair = int(np.flatnonzero(f._cable_seg == pulley_segment)[0])
     d, s, tt = f.distances(t.cable_segments, t.link_segments)
     grad = f._gradient(t, pair, float(s[pair]), float(tt[pair]))

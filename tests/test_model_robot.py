@@ -60,7 +60,7 @@ def test_cable_jacobian_matches_central_differences(robots, branching):
 
 def test_branching_model_has_multisegment_cable_and_permutation(branching):
     assert not branching.info.identity
-    assert len(branching.cables.segment_cable) == 7  # 1 + 4 + 1 + 1 segments
+    assert len(branching.cable_tables.segment_cable) == 7  # 1 + 4 + 1 + 1 segments
     # "routed" passes hub, arm_b (twice) and ends at a world point: it depends on hub and arm_b.
     L = branching.cable_jacobian(branching.q_initial)
     names = branching.coordinate_names

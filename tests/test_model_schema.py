@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import drake_cable as dc
-from drake_cable.model.schema import load_spec, parse_spec, parse_spec_text
+from drake_cable.model.loader import load_spec, parse_spec, parse_spec_text
 
 BASE = {
     "name": "mini",
@@ -74,7 +74,7 @@ def test_base_model_is_valid():
 
 def test_unknown_joint_type():
     expect_error(
-        mutated(["bodies", 0, "joint", "type"], "ball"), "bodies[0].joint.type", "unknown joint type 'ball'"
+        mutated(["bodies", 0, "joint", "type"], "twist"), "bodies[0].joint.type", "unknown joint type 'twist'"
     )
 
 
@@ -101,11 +101,11 @@ def test_negative_mass():
     expect_error(mutated(["bodies", 0, "mass"], -1.0), "bodies[0].mass", "negative mass")
 
 
-def test_inertia_not_positive_definite():
+def test_inertia_with_a_negative_moment():
     expect_error(
         mutated(["bodies", 1, "inertia"], [0.01, -0.001, 0.01, 0, 0, 0]),
         "bodies[1].inertia",
-        "not positive definite",
+        "a principal moment is negative",
     )
 
 
@@ -249,6 +249,6 @@ def test_massless_terminal_body_is_rejected_after_build():
 def test_bundled_models_validate():
     assert set(dc.bundled_models()) >= {"bmarm", "spiderarm", "fastkit_planar"}
     for name in ("bmarm", "spiderarm", "fastkit_planar"):
-        spec = load_spec(dc.model.robot.resolve_model_path(name))
+        spec = load_spec(dc.model.model_library.resolve_model_path(name))
         assert spec.name == name
         assert np.all(np.isfinite(spec.bodies[0].com))

@@ -77,7 +77,7 @@ class InterferenceAvoidance:
         for pair in settings.body_pairs:
             if len(pair) != 2:
                 raise ValueError(f"interference.body_pairs: expected [body_a, body_b], got {pair}")
-        n_seg = len(robot.cables.segment_cable)
+        n_seg = len(robot.cable_tables.segment_cable)
         # Pair tables: first segment (a cable segment index, or a link index when the pair is
         # link-link) and second segment (always a link index).
         cable_seg, cable_link = [], []
@@ -94,12 +94,13 @@ class InterferenceAvoidance:
             raise ValueError("interference: enabled but no cable_bodies or body_pairs configured")
         self._link_names = names
         self._routing = robot.cables
+        self._tables = robot.cable_tables
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
         nc = len(self._cable_seg)
         if index < nc:
-            cable = self.robot.cable_names[self.robot.cables.segment_cable[self._cable_seg[index]]]
+            cable = self.robot.cable_names[self.robot.cable_tables.segment_cable[self._cable_seg[index]]]
             return f"cable {cable} - {self._link_names[self._cable_link[index]]}"
         i = index - nc
         return f"{self._link_names[self._pair_a[i]]} - {self._link_names[self._pair_b[i]]}"
@@ -118,7 +119,7 @@ class InterferenceAvoidance:
         if index < nc:
             seg = self._cable_seg[index]
             P = terms.cable_segments[seg]
-            i0, i1 = self._routing.segment_start_index[seg], self._routing.segment_end_index[seg]
+            i0, i1 = self._tables.segment_start[seg], self._tables.segment_end[seg]
             Jp = terms.cable_point_jacobians
             J0 = self._routing.point_jacobian(i0, terms.cable_points, Jp)
             J1 = self._routing.point_jacobian(i1, terms.cable_points, Jp)

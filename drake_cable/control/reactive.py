@@ -58,8 +58,8 @@ class ControllerSettings:
     Attributes:
         rate_hz: control rate (100 or 200 in the paper); T_s = 1/rate_hz.
         kp, kd: diagonal PD gains, one per operational coordinate or one for all of them.
-        kp_orientation, kd_orientation: for a pose space, the orientation rows' gains
-            (override the last three entries of kp, kd).
+        kp_orientation, kd_orientation: for a space with orientation rows, their gains
+            (one value, or one per orientation row; override those entries of kp, kd).
         w_q: diagonal of the joint weight W_q of the weighted pseudo-inverse (default ones).
         w_a: diagonal of the actuation weight W_a (default ones).
         solver: QP backend (daqp, clarabel, osqp, proxsuite).
@@ -119,14 +119,20 @@ class ReactiveLaw:
             raise ValueError(f"rate_hz must be positive, got {settings.rate_hz}")
         self.period = 1.0 / settings.rate_hz
         r = robot.r
-        self.pose = robot.spec.operational_space.type == "pose"
+        space = robot.operational_space
+        self.pose = space.is_pose
+        # the orientation rows, as commanded_acceleration takes them (True: the pose layout)
+        self.orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
+        self._position_rows = space.position_rows
+        self._orientation_rows = space.orientation_rows if space.has_orientation else None
         self.kp = _gains(settings.kp, r, "kp")
         self.kd = _gains(settings.kd, r, "kd")
-        if self.pose:
+        rows = space.orientation_rows
+        if space.has_orientation:
             if settings.kp_orientation is not None:
-                self.kp[3:] = _gains(settings.kp_orientation, 3, "kp_orientation")
+                self.kp[rows] = _gains(settings.kp_orientation, len(rows), "kp_orientation")
             if settings.kd_orientation is not None:
-                self.kd[3:] = _gains(settings.kd_orientation, 3, "kd_orientation")
+                self.kd[rows] = _gains(settings.kd_orientation, len(rows), "kd_orientation")
         na = robot.m + robot.p
         self.w_inv = 1.0 / _gains(settings.w_q if settings.w_q is not None else [1.0], robot.n, "w_q")
         self.w_a = _gains(settings.w_a if settings.w_a is not None else [1.0], na, "w_a")
@@ -171,10 +177,12 @@ class ReactiveLaw:
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
         terms = robot.tick_terms(q, v, link_segments=self._needs_links)
-        b, e = commanded_acceleration(terms, reference, self.kp, self.kd, self.pose)
-        ep = e[:3] if self.pose else e
+        b, e = commanded_acceleration(terms, reference, self.kp, self.kd, self.orientation)
+        ep = e[self._position_rows]
         diag[DIAG["tracking_error"]] = float(np.sqrt(ep @ ep))
-        diag[DIAG["orientation_error"]] = float(np.sqrt(e[3:] @ e[3:])) if self.pose else np.nan
+        if self._orientation_rows is not None:
+            eo = e[self._orientation_rows]
+            diag[DIAG["orientation_error"]] = float(np.sqrt(eo @ eo))
         qdd_T = tracking_target(terms.J, b, self.w_inv, d)
         # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
         # needed for hard rows (each function decides), which saves the finite differences.

@@ -3,12 +3,23 @@
     e = x_d − x,   b = ẍ_d − J̇q̇ + K_d ė + K_p e                        (eq. for b)
     q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b,   J_W⁺ = W_q⁻¹ Jᵀ (J W_q⁻¹ Jᵀ)⁻¹    (eqs. for q̈_c, q̈_cN)
 
-For a pose space (position + orientation) the orientation rows use rotation matrices, never
+The orientation rows of x (roll, pitch, yaw, R = Rz·Ry·Rx) use rotation matrices, never
 differences of Euler angles: e_o = log(R_d Rᵀ)^∨, the rotation vector taking the current
 orientation R to the desired R_d in world axes; ė_o = ω_d − ω with ω = J_o q̇ the world angular
 velocity; b_o = ω̇_d − J̇_o q̇ + K_d,o ė_o + K_p,o e_o (acceleration-level PD with its own gains).
-The reference of a pose space is [p_d, rpy_d] with velocity [ṗ_d, ω_d] and acceleration
-[p̈_d, ω̇_d], world frame (see :mod:`drake_cable.trajectories`).
+The reference of the orientation rows is the angles with velocity ω_d and acceleration ω̇_d,
+world frame (see :mod:`drake_cable.trajectories`).
+
+**A subset of the orientation coordinates** (e.g. yaw only, or roll and yaw) means: the rows
+of J are the world angular velocity about the selected angles' axes (roll ↔ world x, pitch ↔
+y, yaw ↔ z) and the rotation about the other axes is left free. The desired orientation R_d
+takes the reference's angles for the selected coordinates and the *current* orientation's
+angles for the others, and the error rows are the selected components of log(R_d Rᵀ)^∨. For
+yaw this is exact whatever the other angles (R_d = Rz(Δ)·R, e = Δ about z); a body that turns
+about one fixed world axis (planar robots: yaw for x-y, roll for y-z, pitch for x-z while
+|pitch| < π/2) is tracked exactly; for roll or pitch of a body that also turns about other axes
+the selected rows are the world-axis components of the rotation that corrects that angle (a
+projection, exact to first order about the identity).
 """
 
 from __future__ import annotations
@@ -16,30 +27,46 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drake_cable.rotations import rotation_error, rpy_to_rotation
+from drake_cable.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
 
 
-def tracking_error(x: np.ndarray, R: np.ndarray | None, x_d: np.ndarray, pose: bool) -> np.ndarray:
-    """e (r,): x_d − x, with the rotation-vector error for the orientation rows of a pose."""
-    if not pose:
+def tracking_error(x: np.ndarray, R: np.ndarray | None, x_d: np.ndarray, orientation) -> np.ndarray:
+    """e (r,): x_d − x, with the rotation-vector error for the orientation rows (module docstring).
+
+    Args:
+        x, x_d: (r,) current and desired operational coordinates.
+        R: (3, 3) current world orientation of the oriented frame (None without orientation rows).
+        orientation: False (no orientation rows), True (a pose: rows 3-5 are roll, pitch, yaw),
+            or (rows, axes): the indices of x's orientation rows and the angle of each (0 roll,
+            1 pitch, 2 yaw), as ``robot.operational_space.orientation_rows``/``.orientation_axes``.
+    """
+    if orientation is True:
+        e = np.empty(6)
+        e[:3] = x_d[:3] - x[:3]
+        e[3:] = rotation_error(rpy_to_rotation(x_d[3:6]), R)
+        return e
+    if orientation is False or orientation is None or len(orientation[0]) == 0:
         return x_d - x
-    e = np.empty(6)
-    e[:3] = x_d[:3] - x[:3]
-    e[3:] = rotation_error(rpy_to_rotation(x_d[3:6]), R)
+    rows, axes = orientation
+    e = x_d - x
+    angles = rotation_to_rpy(R)
+    angles[axes] = x_d[rows]
+    e[rows] = rotation_error(rpy_to_rotation(angles), R)[axes]
     return e
 
 
-def commanded_acceleration(terms, reference: np.ndarray, kp: np.ndarray, kd: np.ndarray, pose: bool):
+def commanded_acceleration(terms, reference: np.ndarray, kp: np.ndarray, kd: np.ndarray, orientation):
     """(b, e): the PD operational acceleration b = ẍ_d − J̇q̇ + K_d ė + K_p e and the error e.
 
     Args:
         terms: the tick's model terms (x, R, J, Jdot_v, v).
         reference: (3r,) [x_d; ẋ_d; ẍ_d].
         kp, kd: (r,) diagonal gains [1/s², 1/s].
+        orientation: the orientation rows, as for :func:`tracking_error`.
     """
     r = len(kp)
     x_d, xd_d, xdd_d = reference[:r], reference[r : 2 * r], reference[2 * r :]
-    e = tracking_error(terms.x, terms.R, x_d, pose)
+    e = tracking_error(terms.x, terms.R, x_d, orientation)
     e_dot = xd_d - terms.J @ terms.v
     return xdd_d - terms.Jdot_v + kd * e_dot + kp * e, e
 

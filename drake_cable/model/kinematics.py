@@ -1,20 +1,23 @@
 """Compiled forward kinematics of a cable robot's joint tree (numba), for the hot paths.
 
-Every joint of a model is a stack of single-DoF revolute/prismatic joints whose frames are
-aligned with their parent body's frame (model files give joint locations, never rotations), so
-with R_p, p_p the pose of the parent body, joint k's child body has
+Every joint of a model is a stack of single-DoF revolute/prismatic joints
+(:class:`~drake_cable.model.kinematic_tree.KinematicTree`): joint k's frame F has the fixed
+orientation R_PF (``rotation[k]``) and origin ``location[k]`` in its parent body's frame, and
+its unit ``axis[k]`` in F. With R_p, p_p the pose of the parent body and R_F = R_p·R_PF
+(R_F = R_p when ``rotated[k]`` is False: the product is skipped), joint k's child body has
 
-    R_k = R_p · Rot(axis_k, q_k)            (revolute)   or R_p              (prismatic)
-    p_k = p_p + R_p · (location_k + axis_k q_k·[prismatic])
+    R_k = Rot_W(a_k, q_k) · R_F            (revolute)   or R_F              (prismatic)
+    p_k = p_p + R_p · location_k + a_k q_k·[prismatic]
 
-and its world axis a_k = R_p axis_k and joint point o_k = p_p + R_p location_k. A point P fixed
+with its world axis a_k = R_F axis_k and joint point o_k = p_p + R_p location_k. A point P fixed
 in body b has the translational Jacobian columns J_k = a_k × (P − o_k) (revolute) or a_k
 (prismatic) for the joints on b's path to the world, and the bias acceleration
 
     J̇q̇ = Σ_{revolute j on the path} q̇_j a_j × (q̇_j J_j + 2 Σ_{k below j} q̇_k J_k),
 
-the angular bias Σ_{revolute j ≺ revolute k} q̇_j q̇_k a_j × a_k. These replace several Drake
-calls per tick; tests check them against the MultibodyPlant to 1e-12.
+the angular bias Σ_{revolute j ≺ revolute k} q̇_j q̇_k a_j × a_k (fixed frame rotations do not
+enter these: they only turn the world axes). These replace several Drake calls per tick; tests
+check them against the MultibodyPlant to 1e-12.
 """
 
 from __future__ import annotations
@@ -24,17 +27,19 @@ from numba import njit
 
 
 @njit(cache=True)
-def joint_kinematics(q, order, parent, location, axis, revolute):
+def joint_kinematics(q, order, parent, rotation, rotated, location, axis, revolute):
     """Per joint (model order): child-body rotations R (n, 3, 3) and positions p (n, 3), world
-    axes a (n, 3) and joint points o (n, 3). ``order`` lists joints parents-first; ``parent``
-    is the joint carrying each joint's parent body (−1: the world). Written with scalar loops
-    (no temporaries): it runs at every integrator stage."""
+    axes a (n, 3) and joint points o (n, 3). The arguments after q are
+    ``KinematicTree.kernel_arguments``: ``order`` lists joints parents-first; ``parent`` is the
+    joint carrying each joint's parent body (−1: the world). Written with scalar loops (no
+    temporaries): it runs at every integrator stage."""
     n = q.shape[0]
     R = np.empty((n, 3, 3))
     p = np.empty((n, 3))
     a = np.empty((n, 3))
     o = np.empty((n, 3))
     Rp = np.empty((3, 3))
+    Rf = np.empty((3, 3))
     pp = np.empty(3)
     for idx in range(n):
         k = order[idx]
@@ -50,12 +55,25 @@ def joint_kinematics(q, order, parent, location, axis, revolute):
                 for c in range(3):
                     Rp[r, c] = R[j, r, c]
         for r in range(3):
-            a[k, r] = Rp[r, 0] * axis[k, 0] + Rp[r, 1] * axis[k, 1] + Rp[r, 2] * axis[k, 2]
             o[k, r] = (
                 pp[r] + Rp[r, 0] * location[k, 0] + Rp[r, 1] * location[k, 1] + Rp[r, 2] * location[k, 2]
             )
+        if rotated[k]:  # the joint frame's world orientation R_F = R_p · R_PF
+            for r in range(3):
+                for c in range(3):
+                    Rf[r, c] = (
+                        Rp[r, 0] * rotation[k, 0, c]
+                        + Rp[r, 1] * rotation[k, 1, c]
+                        + Rp[r, 2] * rotation[k, 2, c]
+                    )
+        else:
+            for r in range(3):
+                for c in range(3):
+                    Rf[r, c] = Rp[r, c]
+        for r in range(3):
+            a[k, r] = Rf[r, 0] * axis[k, 0] + Rf[r, 1] * axis[k, 1] + Rf[r, 2] * axis[k, 2]
         if revolute[k]:
-            # R_k = Rp · Rot(axis, q) = Rot_W(a, q) · Rp (Rodrigues about the world axis a)
+            # R_k = R_F · Rot(axis, q) = Rot_W(a, q) · R_F (Rodrigues about the world axis a)
             cq, sq = np.cos(q[k]), np.sin(q[k])
             x, y, z = a[k, 0], a[k, 1], a[k, 2]
             C = 1.0 - cq
@@ -63,14 +81,14 @@ def joint_kinematics(q, order, parent, location, axis, revolute):
             m10, m11, m12 = y * x * C + z * sq, cq + y * y * C, y * z * C - x * sq
             m20, m21, m22 = z * x * C - y * sq, z * y * C + x * sq, cq + z * z * C
             for c in range(3):
-                R[k, 0, c] = m00 * Rp[0, c] + m01 * Rp[1, c] + m02 * Rp[2, c]
-                R[k, 1, c] = m10 * Rp[0, c] + m11 * Rp[1, c] + m12 * Rp[2, c]
-                R[k, 2, c] = m20 * Rp[0, c] + m21 * Rp[1, c] + m22 * Rp[2, c]
+                R[k, 0, c] = m00 * Rf[0, c] + m01 * Rf[1, c] + m02 * Rf[2, c]
+                R[k, 1, c] = m10 * Rf[0, c] + m11 * Rf[1, c] + m12 * Rf[2, c]
+                R[k, 2, c] = m20 * Rf[0, c] + m21 * Rf[1, c] + m22 * Rf[2, c]
                 p[k, c] = o[k, c]
         else:
             for r in range(3):
                 for c in range(3):
-                    R[k, r, c] = Rp[r, c]
+                    R[k, r, c] = Rf[r, c]
                 p[k, r] = o[k, r] + a[k, r] * q[k]
     return R, p, a, o
 

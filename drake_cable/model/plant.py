@@ -1,8 +1,12 @@
 """Build a Drake ``MultibodyPlant`` from a validated :class:`~drake_cable.model.schema.RobotSpec`.
 
 Every joint becomes a stack of single-DoF revolute/prismatic joints through massless bodies
-(DESIGN.md, Conventions), so v = q̇ for every coordinate. The plant has no joint limits (the
-model's limits are data for the controller) and gravity is 9.81 m/s² along world −z.
+(DESIGN.md, Conventions; the stacks and their frames are the robot's
+:class:`~drake_cable.model.kinematic_tree.KinematicTree`), so v = q̇ for every coordinate. A
+joint's fixed frame rotation and location make the ``FixedOffsetFrame`` its first single-DoF
+joint is attached to; its axis is given in that frame. The plant has no joint limits (the
+model's limits are data for the controller), no joint damping, and gravity is 9.81 m/s² along
+world −z.
 
 Drake numbers coordinates by tree topology, not by creation order; :class:`PlantInfo` holds
 the permutation between the model file's order and Drake's.
@@ -13,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
@@ -24,9 +28,10 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
-from drake_cable.model.schema import JOINT_TYPES, WORLD, RobotSpec
-
-_AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
+from drake_cable.errors import ModelError
+from drake_cable.model.joint_types import JOINT_TYPES
+from drake_cable.model.kinematic_tree import KinematicTree, build_kinematic_tree
+from drake_cable.model.schema import WORLD, BodySpec, RobotSpec
 
 
 @dataclass
@@ -70,25 +75,34 @@ class PlantInfo:
         return v_drake if self.identity else v_drake[self.v_index]
 
 
-def _spatial_inertia(mass: float, com: np.ndarray, inertia: np.ndarray) -> SpatialInertia:
-    if mass == 0.0:
+def _spatial_inertia(spec: RobotSpec, body: BodySpec) -> SpatialInertia:
+    if body.mass == 0.0:
         return SpatialInertia.Zero()
-    rot = RotationalInertia(
-        inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]
-    )
-    return SpatialInertia.MakeFromCentralInertia(mass, com, rot)
+    I = body.inertia
+    rot = RotationalInertia(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2])
+    try:
+        return SpatialInertia.MakeFromCentralInertia(body.mass, body.com, rot)
+    except Exception as exc:  # the loader accepts only what Drake accepts; a guard
+        reason = " ".join(str(exc).split())
+        raise ModelError(spec.source, f"body {body.name!r}.inertia", f"Drake rejects it: {reason}") from None
 
 
-def build_plant(spec: RobotSpec, time_step: float = 0.0) -> PlantInfo:
+def build_plant(spec: RobotSpec, time_step: float = 0.0, tree: KinematicTree | None = None) -> PlantInfo:
     """Build and finalize the plant of ``spec``.
 
     Args:
         spec: a validated robot model.
         time_step: 0 for a continuous plant, else the discrete plant's step [s].
+        tree: the model's kinematic tree (built from ``spec`` if not given).
     """
+    tree = build_kinematic_tree(spec) if tree is None else tree
     plant = MultibodyPlant(time_step)
     bodies: dict[str, RigidBody] = {WORLD: plant.world_body()}
-    joints_by_body: dict[str, list] = {}
+    joints: list = [None] * spec.n
+    start, starts = 0, {}
+    for body in spec.bodies:
+        starts[body.name] = start
+        start += body.joint.dofs
     # Parents must exist before children: add in tree order (the spec is validated acyclic).
     pending = list(spec.bodies)
     while pending:
@@ -97,34 +111,33 @@ def build_plant(spec: RobotSpec, time_step: float = 0.0) -> PlantInfo:
             if body.joint.parent not in bodies:
                 continue
             parent = bodies[body.joint.parent]
-            frame = plant.AddFrame(
-                FixedOffsetFrame(
-                    f"{body.name}.joint_frame", parent.body_frame(), RigidTransform(body.joint.location)
-                )
+            joint = body.joint
+            X_PF = (
+                RigidTransform(RotationMatrix(joint.rotation), joint.location)
+                if joint.rotated
+                else RigidTransform(joint.location)
             )
-            stack = JOINT_TYPES[body.joint.type]
-            created = []
-            for i, (kind, axis) in enumerate(stack):
+            frame = plant.AddFrame(FixedOffsetFrame(f"{body.name}.joint_frame", parent.body_frame(), X_PF))
+            stack = JOINT_TYPES[joint.type]
+            for i, (kind, letter, coordinate) in enumerate(stack):
                 last = i == len(stack) - 1
+                label = kind + (letter or "")
                 child = plant.AddRigidBody(
-                    body.name if last else f"{body.name}::{kind}{axis}",
-                    _spatial_inertia(body.mass, body.com, body.inertia) if last else SpatialInertia.Zero(),
+                    body.name if last else f"{body.name}::{label}",
+                    _spatial_inertia(spec, body) if last else SpatialInertia.Zero(),
                 )
+                k = starts[body.name] + coordinate
                 joint_type = RevoluteJoint if kind == "R" else PrismaticJoint
-                created.append(
-                    plant.AddJoint(
-                        joint_type(f"{body.name}.{kind}{axis}", frame, child.body_frame(), _AXES[axis])
-                    )
+                joints[k] = plant.AddJoint(
+                    joint_type(f"{body.name}.{label}", frame, child.body_frame(), np.array(tree.axis[k]))
                 )
                 frame = child.body_frame()
             bodies[body.name] = child
-            joints_by_body[body.name] = created
             pending.remove(body)
             progressed = True
         if not progressed:  # unreachable for a validated spec
             raise RuntimeError("joint tree is not connected to the world")
     plant.Finalize()
-    joints = [j for body in spec.bodies for j in joints_by_body[body.name]]
     q_index = np.array([j.position_start() for j in joints], dtype=int)
     v_index = np.array([j.velocity_start() for j in joints], dtype=int)
     identity = bool(np.array_equal(q_index, np.arange(len(joints))) and np.array_equal(v_index, q_index))

@@ -31,7 +31,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_cable.model.cables import cable_generalized_forces_at
+from drake_cable.model.cables import cable_generalized_forces_at, cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
 FORCE_MODES = ("spatial", "generalized")
@@ -40,18 +40,19 @@ _ZERO3 = np.zeros(3)
 
 @njit(cache=True)
 def _applied_generalized_forces(
-    x, q_index, v_index, actuated_v, m, a, with_cables, kinematics, group_joint, group_on_path, tables
+    x, q_index, v_index, actuated_v, m, a, with_cables, tree, group_joint, group_on_path, tables
 ):
     """(nv,) generalized force in Drake's velocity order from the plant state x (Drake order)
     and a = [f; τ] (model order): −Lᵀf if ``with_cables`` (model coordinate i is Drake position
     q_index[i] and velocity v_index[i]), plus the finite efforts τ_k on Drake velocities
-    actuated_v[k]."""
+    actuated_v[k]. ``tree`` is ``KinematicTree.kernel_arguments``, ``tables``
+    ``CableTables.geometry_arguments``."""
     gen = np.zeros(v_index.shape[0])
     if with_cables:
         q = np.empty(q_index.shape[0])
         for i in range(q_index.shape[0]):
             q[i] = x[q_index[i]]
-        cable = cable_generalized_forces_at(q, kinematics, group_joint, group_on_path, tables, a[:m])
+        cable = cable_generalized_forces_at(q, tree, group_joint, group_on_path, tables, a[:m])
         for i in range(v_index.shape[0]):
             gen[v_index[i]] += cable[i]
     for k in range(actuated_v.shape[0]):
@@ -68,22 +69,23 @@ class CableActuation(LeafSystem):
         if force_mode not in FORCE_MODES:
             raise ValueError(f"force_mode must be one of {FORCE_MODES}, got {force_mode!r}")
         # The simulated plant is built from the robot's model, so its coordinates coincide with
-        # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics.
+        # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics
+        # (its kinematic tree and cable tables, model order).
         self._plant = robot.plant
-        self._routing = robot.cables
-        # Compiled kinematics of the robot's joint tree (model order) for the cable geometry.
-        self._kinematics = robot._kin
-        self._group_joint = robot._group_joint
-        self._group_on_path = robot._group_on_path
+        tables = robot.cable_tables
+        self._tree = robot.kinematic_tree.kernel_arguments
+        self._tables = tables.geometry_arguments
+        self._group_joint = tables.group_joint
+        self._group_on_path = tables.group_on_path
         self._v_index = np.asarray(robot.info.v_index, dtype=np.int64)
         self._q_index = None if robot.info.identity else robot.info.q_index
         self._q_index_all = np.asarray(robot.info.q_index, dtype=np.int64)
         self._no_state = np.zeros(0)  # spatial mode: A τ does not depend on the state
         self._actuated_v = self._v_index[np.asarray(robot.actuated_coordinates, dtype=np.int64)]
         self._forces = []  # one force per body carrying attachments, updated in place
-        for body in robot.cables.group_bodies:
+        for name in tables.group_bodies:
             esf = ExternallyAppliedSpatialForce()
-            esf.body_index = body.index()
+            esf.body_index = robot.info.bodies[name].index()
             esf.p_BoBq_B = _ZERO3
             self._forces.append(esf)
         self._with_cables = force_mode == "generalized"  # −Lᵀf on the generalized-force port
@@ -114,7 +116,7 @@ class CableActuation(LeafSystem):
         q = self._state.Eval(context)[: self._nq]
         if self._q_index is not None:
             q = q[self._q_index]
-        wrenches = self._routing.wrenches_at(q, self._kinematics, self._group_joint, f)
+        wrenches = cable_wrenches_at(q, self._tree, self._group_joint, self._tables, f)
         if not np.all(np.isfinite(wrenches)):
             self._raise_undefined(context)
         forces = self._forces
@@ -132,10 +134,10 @@ class CableActuation(LeafSystem):
             self._m,
             self._actuation.Eval(context),
             with_cables,
-            self._kinematics,
+            self._tree,
             self._group_joint,
             self._group_on_path,
-            self._routing._tables,
+            self._tables,
         )
         if not np.all(np.isfinite(gen)):
             self._raise_undefined(context)

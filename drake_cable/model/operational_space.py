@@ -1,0 +1,202 @@
+"""`OperationalSpace`: the operational coordinates x = s2(q), their Jacobian J and bias J̇q̇.
+
+x stacks the **point rows** (each operational point's selected world axes, points in order)
+and then the **orientation rows** (the selected roll, pitch, yaw of the oriented frame's world
+orientation R_WF, R = Rz(yaw)·Ry(pitch)·Rx(roll)). J's point rows are the points' world
+translational Jacobians; its orientation rows are the **world angular velocity** components
+ω_x (roll row), ω_y (pitch row), ω_z (yaw row), not angle rates, and J̇q̇ likewise (bias
+translational and angular accelerations). Column order is the model's (v = q̇).
+
+Two evaluations of the same quantities: :meth:`OperationalSpace.compiled` from the compiled
+joint-tree kinematics (every control tick), and the ``from_plant`` methods from a Drake plant
+context (single queries, and the tests' oracle).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_cable.model.kinematic_tree import KinematicTree
+from drake_cable.model.kinematics import angular_jacobian_and_bias, point_bias, point_jacobian
+from drake_cable.model.plant import PlantInfo
+from drake_cable.model.schema import ANGLES, OperationalSpaceSpec
+from drake_cable.rotations import rotation_to_rpy
+
+_AXIS = {"x": 0, "y": 1, "z": 2}
+
+
+class OperationalSpace:
+    """The operational space of one robot (see the module docstring).
+
+    Attributes:
+        spec: the model's operational space.
+        r: its dimension.
+        point_rows: per point, the world axes (indices 0-2) it contributes, in x order.
+        position_rows: (·,) indices into x of all point rows.
+        orientation_rows: (·,) indices into x of the orientation rows.
+        orientation_axes: (·,) the angle of each orientation row: 0 roll (ω_x), 1 pitch
+            (ω_y), 2 yaw (ω_z).
+        has_orientation: whether x has orientation rows.
+        is_pose: the full pose [p_x, p_y, p_z, roll, pitch, yaw] of one point (r = 6).
+        labels: one label per row (``x`` or ``points[1].x``; ``roll``, ``pitch``, ``yaw``).
+        error_labels: one label per row of the tracking error (``rot_x``, ``rot_y``, ``rot_z``
+            for the rotation-vector rows).
+    """
+
+    def __init__(self, spec: OperationalSpaceSpec, tree: KinematicTree, info: PlantInfo):
+        self.spec = spec
+        self.r = spec.dimension
+        self._tree = tree
+        self._info = info
+        self.point_rows = [np.array([_AXIS[a] for a in pt.axes], dtype=int) for pt in spec.points]
+        n_pos = sum(len(rows) for rows in self.point_rows)
+        self.position_rows = np.arange(n_pos)
+        self.orientation_rows = np.arange(n_pos, self.r)
+        self.orientation_axes = np.array([ANGLES.index(a) for a in spec.angles], dtype=int)
+        self.has_orientation = bool(spec.angles)
+        self.is_pose = spec.type == "pose" and len(spec.points[0].axes) == 3 and len(spec.angles) == 3
+        self._all_axes = len(spec.points) == 1 and spec.points[0].axes == "xyz" and not spec.angles
+        many = len(spec.points) > 1
+        self.labels = [
+            f"points[{i}].{a}" if many else a for i, pt in enumerate(spec.points) for a in pt.axes
+        ] + list(spec.angles)
+        self.error_labels = self.labels[:n_pos] + [f"rot_{'xyz'[k]}" for k in self.orientation_axes]
+        self._point_joint = [tree.joint_of(pt.body) for pt in spec.points]
+        self._point_on_path = [tree.ancestor_or_self[:, k].copy() for k in self._point_joint]
+        self._offsets = [pt.offset.copy() for pt in spec.points]
+        self._offset_columns = [pt.offset.reshape(3, 1) for pt in spec.points]
+        self._orientation_joint = tree.joint_of(spec.body)
+        self._orientation_on_path = tree.ancestor_or_self[:, self._orientation_joint].copy()
+        self._rotation = spec.rotation
+        self._point_frames = [info.bodies[pt.body].body_frame() for pt in spec.points]
+        self._point_bodies = [info.bodies[pt.body] for pt in spec.points]
+        self._orientation_body = info.bodies[spec.body]
+        self._world = info.plant.world_frame()
+
+    # ------------------------------------------------------------------ compiled kinematics
+
+    def compiled(self, R, p, a, o, v) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+        """(x, J, J̇q̇, R_WF or None) from the compiled joint kinematics (R, p, a, o) at velocity v."""
+        tree = self._tree
+        revolute, ancestor = tree.revolute, tree.ancestor_or_self
+        if len(self._point_joint) == 1 and (self.is_pose or not self.spec.angles):
+            k = self._point_joint[0]
+            Rb = R[k]
+            point = Rb @ self._offset_columns[0][:, 0] + p[k]
+            on_path = self._point_on_path[0]
+            Jt = point_jacobian(point, a, o, revolute, on_path)
+            bias_t = point_bias(Jt, v, a, revolute, on_path, ancestor)
+            if not self.is_pose:
+                rows = self.point_rows[0]
+                return point[rows], Jt[rows], bias_t[rows], None
+            Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, on_path, ancestor)
+            R_op = Rb if self._rotation is None else Rb @ self._rotation
+            x = np.concatenate([point, rotation_to_rpy(R_op)])
+            return x, np.vstack([Jt, Jw]), np.concatenate([bias_t, bias_w]), R_op
+        n = tree.n
+        x, J, Jdot_v = np.empty(self.r), np.empty((self.r, n)), np.empty(self.r)
+        row = 0
+        for k, offset, on_path, rows in zip(
+            self._point_joint, self._offsets, self._point_on_path, self.point_rows
+        ):
+            point = R[k] @ offset + p[k]
+            Jt = point_jacobian(point, a, o, revolute, on_path)
+            bias_t = point_bias(Jt, v, a, revolute, on_path, ancestor)
+            end = row + len(rows)
+            x[row:end], J[row:end], Jdot_v[row:end] = point[rows], Jt[rows], bias_t[rows]
+            row = end
+        R_op = None
+        if self.has_orientation:
+            k = self._orientation_joint
+            R_op = R[k] if self._rotation is None else R[k] @ self._rotation
+            Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, self._orientation_on_path, ancestor)
+            axes = self.orientation_axes
+            x[row:] = rotation_to_rpy(R_op)[axes]
+            J[row:], Jdot_v[row:] = Jw[axes], bias_w[axes]
+        return x, J, Jdot_v, R_op
+
+    # ------------------------------------------------------------------ Drake plant
+
+    def _columns(self, J: np.ndarray) -> np.ndarray:
+        return J if self._info.identity else J[:, self._info.v_index]
+
+    def _orientation_from_plant(self, context) -> np.ndarray:
+        R = self._orientation_body.EvalPoseInWorld(context).GetAsMatrix34()[:, :3]
+        return R if self._rotation is None else R @ self._rotation
+
+    def coordinates_from_plant(self, context) -> tuple[np.ndarray, np.ndarray | None]:
+        """(x, R_WF or None) at the configuration in the plant ``context``."""
+        if len(self._point_bodies) == 1 and (self.is_pose or not self.spec.angles):
+            X = self._point_bodies[0].EvalPoseInWorld(context).GetAsMatrix34()
+            R = X[:, :3]
+            point = R @ self._offset_columns[0][:, 0] + X[:, 3]
+            if self.is_pose:
+                R_op = R if self._rotation is None else R @ self._rotation
+                return np.concatenate([point, rotation_to_rpy(R_op)]), R_op
+            return (point if self._all_axes else point[self.point_rows[0]]), None
+        parts = []
+        for body, offset, rows in zip(self._point_bodies, self._offsets, self.point_rows):
+            X = body.EvalPoseInWorld(context).GetAsMatrix34()
+            parts.append((X[:, :3] @ offset + X[:, 3])[rows])
+        R_op = None
+        if self.has_orientation:
+            R_op = self._orientation_from_plant(context)
+            parts.append(rotation_to_rpy(R_op)[self.orientation_axes])
+        return np.concatenate(parts), R_op
+
+    def point_from_plant(self, context) -> np.ndarray:
+        """(3,) world position of the first operational point (all axes; for an orientation
+        space, of the oriented frame's origin) [m]."""
+        if self.spec.points:
+            X = self._point_bodies[0].EvalPoseInWorld(context).GetAsMatrix34()
+            return X[:, :3] @ self._offset_columns[0][:, 0] + X[:, 3]
+        X = self._orientation_body.EvalPoseInWorld(context).GetAsMatrix34()
+        return X[:, :3] @ self.spec.offset + X[:, 3]
+
+    def points_from_plant(self, context) -> np.ndarray:
+        """(k, 3) world positions of every operational point (all axes) [m]."""
+        out = np.zeros((len(self._point_bodies), 3))
+        for i, (body, offset) in enumerate(zip(self._point_bodies, self._offset_columns)):
+            X = body.EvalPoseInWorld(context).GetAsMatrix34()
+            out[i] = X[:, :3] @ offset[:, 0] + X[:, 3]
+        return out
+
+    def jacobian_from_plant(self, context) -> np.ndarray:
+        """(r, n) J at the configuration in the plant ``context``, model column order."""
+        plant, world, kV = self._info.plant, self._world, JacobianWrtVariable.kV
+        if self.is_pose:
+            J = plant.CalcJacobianSpatialVelocity(
+                context, kV, self._point_frames[0], self._offset_columns[0][:, 0], world, world
+            )
+            return self._columns(np.vstack([J[3:], J[:3]]))
+        blocks = []
+        for frame, offset, rows in zip(self._point_frames, self._offset_columns, self.point_rows):
+            J = plant.CalcJacobianTranslationalVelocity(context, kV, frame, offset, world, world)
+            blocks.append(J if self._all_axes else J[rows])
+        if self.has_orientation:
+            J = plant.CalcJacobianSpatialVelocity(
+                context, kV, self._orientation_body.body_frame(), np.zeros(3), world, world
+            )
+            blocks.append(J[:3][self.orientation_axes])
+        return self._columns(np.vstack(blocks))
+
+    def bias_from_plant(self, context) -> np.ndarray:
+        """(r,) J̇q̇ at the state in the plant ``context`` (translational bias accelerations of the
+        points, bias angular acceleration of the oriented frame)."""
+        plant, world, kV = self._info.plant, self._world, JacobianWrtVariable.kV
+        if self.is_pose:
+            acc = plant.CalcBiasSpatialAcceleration(
+                context, kV, self._point_frames[0], self._offset_columns[0][:, 0], world, world
+            )
+            return np.concatenate([acc.translational(), acc.rotational()])
+        parts = []
+        for frame, offset, rows in zip(self._point_frames, self._offset_columns, self.point_rows):
+            acc = plant.CalcBiasTranslationalAcceleration(context, kV, frame, offset, world, world)[:, 0]
+            parts.append(acc if self._all_axes else acc[rows])
+        if self.has_orientation:
+            acc = plant.CalcBiasSpatialAcceleration(
+                context, kV, self._orientation_body.body_frame(), np.zeros(3), world, world
+            )
+            parts.append(acc.rotational()[self.orientation_axes])
+        return np.concatenate(parts)

@@ -1,0 +1,51 @@
+"""`TickTerms`: everything one control tick needs from the model, at one (q, v)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class TickTerms:
+    """Everything one control tick needs, at one (q, v), model order.
+
+    Attributes:
+        q, v: (n,) joint positions and velocities (rad or m, rad/s or m/s).
+        M: (n, n) mass matrix. C: (n,) Coriolis/centrifugal term C(q, q̇)q̇. G: (n,) gravity.
+        L: (m, n) cable Jacobian ∂l/∂q. lengths: (m,) cable lengths [m].
+        B: (n, m+p) actuation matrix [−Lᵀ, A].
+        x: (r,) operational coordinates; J: (r, n); Jdot_v: (r,) = J̇q̇. The orientation rows
+            of J and Jdot_v are world angular velocity / acceleration components.
+        R: (3, 3) world orientation of the oriented frame (spaces with orientation rows), else
+            None.
+        cable_segments: (S, 2, 3) world end points (base end first) of every cable segment.
+        segment_cable: (S,) cable index of each segment.
+        cable_points: (N, 3) world positions of the attachment points (pulley slots hold the
+            leaving point A).
+        cable_point_jacobians: (N, 3, n) translational Jacobians of the attachment points
+            (zero for world and pulley points).
+        link_segments: (k, 2, 3) world end points of the configured body segments.
+        joint_axes: (n, 3) world axes of the joints. joint_points: (n, 3) their world points.
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    G: np.ndarray
+    L: np.ndarray
+    lengths: np.ndarray
+    B: np.ndarray
+    x: np.ndarray
+    J: np.ndarray
+    Jdot_v: np.ndarray
+    R: np.ndarray | None
+    cable_segments: np.ndarray
+    segment_cable: np.ndarray
+    cable_points: np.ndarray
+    cable_point_jacobians: np.ndarray
+    link_segments: np.ndarray
+    joint_axes: np.ndarray
+    joint_points: np.ndarray
