@@ -3,10 +3,15 @@
 import numpy as np
 import pytest
 
+import drake_cable as dc
 from drake_cable.control.interference import InterferenceSettings
 from drake_cable.control.joint_limits import JointLimitSettings
+from drake_cable.control.manipulability import ManipulabilitySettings
 from drake_cable.control.reactive import DIAG, NONFINITE, ControllerSettings, ReactiveLaw, theta_vector
 from drake_cable.control.solvers import INFEASIBLE, OK
+from drake_cable.control.tracking import tracking_error
+from drake_cable.model.loader import parse_spec
+from tests.model_cases import OPERATIONAL_SPACES, two_body_model
 
 UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
 
@@ -179,3 +184,57 @@ def test_caspr_form_divides_the_avoiding_acceleration_by_n(robots):
         out["caspr"][2] - out["paper"][2], beta * (1 - 1 / robot.n) * out["paper"][1], rtol=1e-9, atol=1e-9
     )
     assert not np.allclose(out["caspr"][0], out["paper"][0], atol=1e-6)
+
+
+@pytest.mark.parametrize("space", sorted(OPERATIONAL_SPACES))
+def test_every_operational_space_type_gives_a_consistent_tick(space):
+    model = two_body_model("spatial_xyz", operational_space=OPERATIONAL_SPACES[space])
+    for body in model["bodies"]:  # a hybrid robot: every joint directly actuated, so the QP is feasible
+        body["joint"]["actuated"] = True
+    robot = dc.load_robot(parse_spec(model, f"{space}.yaml"))
+    settings = ControllerSettings(
+        kp=[50.0], kd=[10.0], kp_orientation=[20.0], manipulability=ManipulabilitySettings(enabled=False)
+    )
+    law = ReactiveLaw(robot, settings)
+    space_rows = robot.operational_space
+    if space_rows.has_orientation:
+        np.testing.assert_array_equal(law.kp[space_rows.orientation_rows], 20.0)
+    q = robot.q_initial + 0.05
+    x, R = robot.operational_frame(q)
+    reference = np.concatenate([x, np.zeros(2 * robot.r)])
+    theta = theta_vector(np.zeros(robot.n), 1e-12, 0.0)  # efforts unbounded: q̈ = q̈_T
+    result = law.step(q, np.zeros(robot.n), reference, theta)
+    assert result.status == OK, result.reason
+    assert result.diagnostics[DIAG["tracking_error"]] == pytest.approx(0.0, abs=1e-12)
+    assert result.diagnostics[DIAG["eom_residual"]] < 1e-8
+    orientation_error = result.diagnostics[DIAG["orientation_error"]]
+    assert (
+        (orientation_error == pytest.approx(0.0, abs=1e-12))
+        if space_rows.has_orientation
+        else np.isnan(orientation_error)
+    )
+    # a reference displaced along each row is tracked at acceleration level: J q̈ ≈ K_p e
+    shifted = reference.copy()
+    shifted[: robot.r] += 0.01
+    step = law.step(q, np.zeros(robot.n), shifted, theta)
+    terms = robot.tick_terms(q, np.zeros(robot.n))
+    from_error = law.kp * (shifted[: robot.r] - x) - terms.Jdot_v
+    if space_rows.has_orientation:  # the orientation rows see the rotation-vector error
+        from_error = law.kp * tracking_error(x, R, shifted[: robot.r], law.orientation) - terms.Jdot_v
+    np.testing.assert_allclose(terms.J @ step.qdd, from_error, atol=1e-6)
+
+
+def test_manipulability_needs_cables():
+    model = two_body_model("revolute_x", rotated=False)
+    model["cables"] = []
+    for body in model["bodies"]:
+        body["joint"]["actuated"] = True
+    robot = dc.load_robot(parse_spec(model))
+    with pytest.raises(ValueError, match="disable controller.manipulability"):
+        ReactiveLaw(robot, ControllerSettings())
+    law = ReactiveLaw(robot, ControllerSettings(manipulability=ManipulabilitySettings(enabled=False)))
+    x = robot.operational_coordinates(robot.q_initial)
+    result = law.step(
+        robot.q_initial, np.zeros(2), np.concatenate([x, np.zeros(12)]), theta_vector(np.zeros(2), 1e-6, 0.0)
+    )
+    assert result.status == OK and result.a.shape == (2,)

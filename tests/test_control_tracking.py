@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_cable.control.tracking import tracking_target, weighted_pseudoinverse
+from drake_cable.control.tracking import tracking_error, tracking_target, weighted_pseudoinverse
 from drake_cable.rotations import axis_angle_rotation, rotation_error, rotation_to_rpy, rpy_to_rotation
 
 
@@ -52,3 +52,38 @@ def test_pseudoinverse_of_a_rank_deficient_jacobian_is_finite():
     Jp = weighted_pseudoinverse(J, np.ones(3))
     assert np.all(np.isfinite(Jp))
     np.testing.assert_allclose(J @ Jp @ J, J, atol=1e-9)
+
+
+def test_orientation_rows_generalise_the_pose_error():
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        R = rpy_to_rotation(rng.uniform(-1.2, 1.2, 3))
+        x = np.concatenate([rng.uniform(-1, 1, 3), rotation_to_rpy(R)])
+        x_d = x + rng.uniform(-0.3, 0.3, 6)
+        pose = tracking_error(x, R, x_d, True)
+        rows = (np.array([3, 4, 5]), np.array([0, 1, 2]))
+        np.testing.assert_allclose(tracking_error(x, R, x_d, rows), pose, atol=1e-15)
+        # orientation only, angles in their own rows
+        np.testing.assert_allclose(
+            tracking_error(x[3:], R, x_d[3:], (np.arange(3), np.arange(3))), pose[3:], atol=1e-15
+        )
+        np.testing.assert_array_equal(tracking_error(x[:3], None, x_d[:3], False), x_d[:3] - x[:3])
+
+
+def test_a_yaw_row_is_the_exact_yaw_error_whatever_the_other_angles():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        rpy = rng.uniform(-1.4, 1.4, 3)
+        R = rpy_to_rotation(rpy)
+        delta = rng.uniform(-2.0, 2.0)
+        e = tracking_error(
+            np.array([0.5, rpy[2]]), R, np.array([0.7, rpy[2] + delta]), (np.array([1]), np.array([2]))
+        )
+        np.testing.assert_allclose(e, [0.2, delta], atol=1e-12)
+
+
+def test_a_planar_body_is_tracked_exactly_about_its_axis():
+    for theta, target in [(0.3, -0.4), (-1.0, 0.5), (1.2, 1.5)]:
+        R = rpy_to_rotation([0.0, theta, 0.0])  # turns about world y only
+        e = tracking_error(np.array([theta]), R, np.array([target]), (np.array([0]), np.array([1])))
+        np.testing.assert_allclose(e, [target - theta], atol=1e-12)

@@ -7,9 +7,12 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+import drake_cable as dc
+from drake_cable.model.loader import parse_spec
 from drake_cable.model.statics import minimum_norm_actuation
 from drake_cable.systems.cable_actuation import CableActuation
 from drake_cable.systems.robot_plant import add_cable_robot
+from tests.model_cases import random_states, two_body_model
 
 
 def applied_generalized_force(robot, mode, q, a):
@@ -41,6 +44,21 @@ def test_applied_force_equals_minus_LT_f_plus_A_tau(robots, branching, mode):
         applied = applied_generalized_force(robot, mode, q, np.concatenate([f, tau]))
         expected = -robot.cable_jacobian(q).T @ np.maximum(f, 0.0) + robot.direct_actuation_matrix @ tau
         np.testing.assert_allclose(robot.info.from_drake_v(applied), expected, atol=1e-10, err_msg=robot.name)
+
+
+@pytest.mark.parametrize("mode", ["spatial", "generalized"])
+@pytest.mark.parametrize("jtype", ["spherical_fixed_xyz", "prismatic", "planar_yz", "universal_xz"])
+def test_rotated_frames_and_arbitrary_axes_apply_minus_LT_f(mode, jtype):
+    model = two_body_model(jtype, rotated=True)
+    model["bodies"][1]["joint"]["actuated"] = True
+    robot = dc.load_robot(parse_spec(model, f"{jtype}.yaml"))
+    rng = np.random.default_rng(8)
+    for q, _ in random_states(robot, seed=9, count=10):
+        f = rng.uniform(-20, 60, robot.m)
+        tau = rng.uniform(-3, 3, robot.p)
+        applied = applied_generalized_force(robot, mode, q, np.concatenate([f, tau]))
+        expected = -robot.cable_jacobian(q).T @ np.maximum(f, 0.0) + robot.direct_actuation_matrix @ tau
+        np.testing.assert_allclose(robot.info.from_drake_v(applied), expected, atol=1e-10)
 
 
 def test_non_finite_actuation_applies_nothing(robots):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw
 
+from drake_cable import trajectories as tr
 from drake_cable.errors import TrajectoryError
 from drake_cable.trajectories import (
     CylinderSineWave,
@@ -314,3 +315,51 @@ def test_trajectory_source_outputs_the_reference(make):
     for t in (0.0, 1.3, 2.7, 100.0):
         context.SetTime(t)
         np.testing.assert_array_equal(port.Eval(context), np.concatenate(traj.evaluate(t)))
+
+
+def _fd(traj, t, h=1e-6):
+    return (traj.evaluate(t + h)[0] - traj.evaluate(t - h)[0]) / (2 * h)
+
+
+def test_operational_trajectory_picks_the_simple_forms():
+    path = tr.PathTrajectory(tr.Rose(amplitude=0.2), [0.1, 0.2, 0.3], 4.0)
+    start = np.array([[0.1, 0.2, 0.3]])
+    assert tr.operational_trajectory(path, start, [[0, 1, 2]]) is path
+    axes = tr.operational_trajectory(path, start, [[0, 2]])
+    assert isinstance(axes, tr.AxesTrajectory) and axes.dimension == 2
+    orientation = tr.OrientationPath(np.eye(3), [0, 0, 1], 0.3, 1.0)
+    assert isinstance(
+        tr.operational_trajectory(path, start, [[0, 1, 2]], orientation, [0, 1, 2]), tr.PoseTrajectory
+    )
+
+
+def test_stacked_points_follow_one_path_from_their_own_starts():
+    path = tr.PathTrajectory(tr.Rose(amplitude=0.2), [0.1, 0.2, 0.3], 4.0)
+    starts = np.array([[0.1, 0.2, 0.3], [1.0, 0.0, 0.0], [0.0, -1.0, 2.0]])
+    traj = tr.operational_trajectory(path, starts, [[0, 1, 2], [0, 1], [2]])
+    assert isinstance(traj, tr.StackedTrajectory) and traj.dimension == 6
+    for t in (0.0, 0.7, 2.1, 4.0):
+        p = path.evaluate(t)[0]
+        x, xd, _ = traj.evaluate(t)
+        np.testing.assert_allclose(
+            x,
+            np.concatenate([p, (starts[1] + p - starts[0])[:2], (starts[2] + p - starts[0])[2:]]),
+            atol=1e-15,
+        )
+    np.testing.assert_allclose(traj.evaluate(1.3)[1], _fd(traj, 1.3), atol=1e-7)
+
+
+def test_angle_rows_follow_the_orientation_path_with_world_angular_velocity():
+    path = tr.PathTrajectory(tr.Rose(amplitude=0.2), [0.0, 0.0, 0.0], 4.0)
+    R0 = tr.rpy_to_rotation([0.1, -0.2, 0.3])
+    orientation = tr.OrientationPath(R0, [0.3, -0.5, 1.0], 0.4, 1.0)
+    only = tr.operational_trajectory(path, np.zeros((0, 3)), [], orientation, [0, 1, 2])
+    subset = tr.operational_trajectory(path, np.zeros((1, 3)), [[0]], orientation, [2])
+    assert (only.dimension, subset.dimension) == (3, 2)
+    pose = tr.PoseTrajectory(path, orientation)
+    for t in (0.0, 1.1, 2.9):
+        x, xd, xdd = pose.evaluate(t)
+        for got, want in zip(only.evaluate(t), (x[3:], xd[3:], xdd[3:])):
+            np.testing.assert_allclose(got, want, atol=1e-15)
+        for got, want in zip(subset.evaluate(t), (x[[0, 5]], xd[[0, 5]], xdd[[0, 5]])):
+            np.testing.assert_allclose(got, want, atol=1e-15)

@@ -127,6 +127,11 @@ class ManipulabilityAvoidance:
         self.settings = settings
         self.period = period
         self.columns = robot.cable_driven_coordinates
+        if robot.m == 0 or len(self.columns) == 0:
+            raise ValueError(
+                f"manipulability: {robot.name} has no cables or no cable-driven coordinates, so K(q) is "
+                "undefined; disable controller.manipulability"
+            )
 
     def value(self, L: np.ndarray) -> float:
         """K from a full (m, n) cable Jacobian."""

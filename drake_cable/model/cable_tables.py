@@ -9,11 +9,13 @@ body pose per group per evaluation. Consecutive points of one cable form a **seg
 
 Read by the compiled cable kernels (:mod:`drake_cable.model.cables`,
 :mod:`drake_cable.model.cable_derivatives`), by :class:`~drake_cable.model.cables.CableRouting`
-and by the cable force system. The arrays are read-only.
+and by the cable force system. The arrays are read-only; :attr:`CableTables.kernel` holds
+writable copies for the compiled kernels (numba dispatches read-only arrays more slowly).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -91,24 +93,39 @@ class CableTables:
         return len(self.point_kind)
 
     @cached_property
+    def kernel(self) -> CableTables:
+        """The same tables with writable copies of the arrays, for the compiled kernels (numba
+        dispatches read-only arrays more slowly). Never modify them."""
+        if self.point_kind.flags.writeable:
+            return self
+        copies = {
+            f.name: np.array(getattr(self, f.name))
+            for f in dataclasses.fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
+        return dataclasses.replace(self, **copies)
+
+    @cached_property
     def geometry_arguments(self) -> tuple:
         """The routing arguments of the compiled cable geometry, in its order (after the body
         poses): (point_group, point_local, point_fixed, pulley_slot, pulley_next, pulley_F,
-        pulley_axis, pulley_radius, pulley_cable, segment_start, segment_end, segment_cable, m)."""
+        pulley_axis, pulley_radius, pulley_cable, segment_start, segment_end, segment_cable, m),
+        the :attr:`kernel` copies."""
+        k = self.kernel
         return (
-            self.point_group,
-            self.point_local,
-            self.point_fixed,
-            self.pulley_slot,
-            self.pulley_next,
-            self.pulley_F,
-            self.pulley_axis,
-            self.pulley_radius,
-            self.pulley_cable,
-            self.segment_start,
-            self.segment_end,
-            self.segment_cable,
-            self.m,
+            k.point_group,
+            k.point_local,
+            k.point_fixed,
+            k.pulley_slot,
+            k.pulley_next,
+            k.pulley_F,
+            k.pulley_axis,
+            k.pulley_radius,
+            k.pulley_cable,
+            k.segment_start,
+            k.segment_end,
+            k.segment_cable,
+            k.m,
         )
 
 

@@ -19,11 +19,13 @@ unrotated frames is unchanged.
 
 Built once per robot (:func:`build_kinematic_tree`), read by the compiled kernels, by
 :class:`~drake_cable.model.cable_tables.CableTables`, by the plant builder and by the cable
-force system. The arrays are read-only.
+force system. The arrays are read-only; :attr:`KinematicTree.kernel` holds writable copies for
+the compiled kernels (numba dispatches read-only arrays more slowly).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -88,10 +90,25 @@ class KinematicTree:
         return np.zeros(self.n, dtype=np.bool_) if k < 0 else self.ancestor_or_self[:, k].copy()
 
     @cached_property
+    def kernel(self) -> KinematicTree:
+        """The same tree with writable copies of the arrays, for the compiled kernels (numba
+        dispatches read-only arrays more slowly). Never modify them."""
+        if self.parent.flags.writeable:
+            return self
+        copies = {
+            f.name: np.array(getattr(self, f.name))
+            for f in dataclasses.fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
+        return dataclasses.replace(self, **copies)
+
+    @cached_property
     def kernel_arguments(self) -> tuple:
         """(order, parent, rotation, rotated, location, axis, revolute): the arguments of
-        :func:`drake_cable.model.kinematics.joint_kinematics` after q, in that order."""
-        return (self.order, self.parent, self.rotation, self.rotated, self.location, self.axis, self.revolute)
+        :func:`drake_cable.model.kinematics.joint_kinematics` after q, in that order (the
+        :attr:`kernel` copies)."""
+        k = self.kernel
+        return (k.order, k.parent, k.rotation, k.rotated, k.location, k.axis, k.revolute)
 
 
 def build_kinematic_tree(spec: RobotSpec) -> KinematicTree:

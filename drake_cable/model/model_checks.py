@@ -15,8 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_cable.errors import ModelError
-from drake_cable.model.cable_tables import CableTables
-from drake_cable.model.cables import cable_geometry
+from drake_cable.model.cable_tables import PULLEY_POINT, CableTables
 from drake_cable.model.schema import RobotSpec
 from drake_cable.model.swivel_pulley import pulley_clearance
 
@@ -65,15 +64,18 @@ def check_cable_geometry(spec: RobotSpec, tables: CableTables, group_poses: np.n
                 f"cable {spec.cables[c].name!r}: the body point after the swivel pulley (route[0]) lies "
                 f"{where} at q_initial (at {np.round(B, 6).tolist()}): the cable geometry is undefined",
             )
-    P, _, seg_len, _ = cable_geometry(group_poses, *tables.geometry_arguments)
-    for s in range(len(seg_len)):
-        if not seg_len[s] > GEOMETRY_TOLERANCE:
-            a, b = tables.segment_start[s], tables.segment_end[s]
-            c = tables.segment_cable[s]
+    points = np.array(tables.point_fixed)
+    for i, g in enumerate(tables.point_group):
+        if g >= 0:
+            points[i] = group_poses[g, :, :3] @ tables.point_local[i] + group_poses[g, :, 3]
+    for a, b, c in zip(tables.segment_start, tables.segment_end, tables.segment_cable):
+        if tables.point_kind[a] == PULLEY_POINT:  # A -> B is long once B is outside the pulley
+            continue
+        if not np.linalg.norm(points[b] - points[a]) > GEOMETRY_TOLERANCE:
             i, j = _route_index(tables, a), _route_index(tables, b)
             raise ModelError(
                 spec.source,
                 f"cables[{c}].route[{j}]",
                 f"cable {spec.cables[c].name!r}: route[{i}] and route[{j}] coincide at q_initial "
-                f"(at {np.round(P[b], 6).tolist()}): a zero-length segment",
+                f"(at {np.round(points[b], 6).tolist()}): a zero-length segment",
             )

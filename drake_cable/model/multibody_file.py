@@ -157,10 +157,11 @@ def read_multibody(file: str, path: str, data: Any) -> tuple[list[BodySpec], lis
                 f"joints.{name}",
                 f"no joint {name!r} in the file (joints: {', '.join(j.name() for j in joints)})",
             )
-    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(instance)]
+    # all actuators: before Finalize the per-model list is empty
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
     effort = {a.joint().index(): a.effort_limit() for a in actuators}
     known = {b.index() for b in bodies} | {world.index()}
-    specs, paths, frames = [], [], {}
+    parsed = []  # (body, joint, field path, YAML joint data, X_MC: link frame C in body frame M)
     for body in bodies:
         joint = joint_of.get(body.index())
         if joint is None:
@@ -181,20 +182,25 @@ def read_multibody(file: str, path: str, data: Any) -> tuple[list[BodySpec], lis
         if override.boolean("actuated", False) and math.isfinite(limit):
             jdata.setdefault("effort_min", [-limit] * joint.num_velocities())
             jdata.setdefault("effort_max", [limit] * joint.num_velocities())
-        X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
         X_CM = joint.frame_on_child().GetFixedPoseInBodyFrame()
-        if jdata["type"] == FIXED:  # the body keeps its link frame C: X_PC = X_PF·X_FM·X_MC
+        # a moving body's frame is the joint's child frame M; a fixed body keeps its link frame
+        X_MC = RigidTransform() if jdata["type"] == FIXED else X_CM.inverse()
+        parsed.append((body, joint, where, jdata, X_MC))
+    link_in_body = {body.name(): X_MC for body, _, _, _, X_MC in parsed}
+    specs, paths, frames = [], [], {}
+    for body, joint, where, jdata, X_MC in parsed:
+        X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()  # in the parent's link frame
+        if jdata["type"] == FIXED:  # X_PC = X_PF·X_FM·X_MC
             X_FM = joint.X_FM() if joint.type_name() == "weld" else RigidTransform()
-            X_joint = X_PF.multiply(X_FM).multiply(X_CM.inverse())
-            X_MC = None
-        else:  # the body frame is the joint's child frame M
-            X_joint, X_MC = X_PF, X_CM.inverse()
+            X_PF = X_PF.multiply(X_FM).multiply(joint.frame_on_child().GetFixedPoseInBodyFrame().inverse())
         parent = WORLD if joint.parent_body().index() == world.index() else joint.parent_body().name()
+        if parent != WORLD:  # re-express in the parent's body frame
+            X_PF = link_in_body[parent].multiply(X_PF)
         jdata["parent"] = parent
-        jdata["location"] = X_joint.translation().tolist()
-        jdata["rotation"] = {"matrix": X_joint.rotation().matrix().tolist()}
+        jdata["location"] = X_PF.translation().tolist()
+        jdata["rotation"] = {"matrix": X_PF.rotation().matrix().tolist()}
         spec_joint = dataclasses.replace(read_joint(file, where, jdata), name=joint.name())
-        identity = X_MC is None or np.array_equal(X_MC.GetAsMatrix34(), np.eye(3, 4))
+        identity = np.array_equal(X_MC.GetAsMatrix34(), np.eye(3, 4))
         R_MC = np.eye(3) if identity else X_MC.rotation().matrix()
         p_MC = np.zeros(3) if identity else X_MC.translation()
         if not identity:

@@ -47,7 +47,7 @@ class OperationalSpace:
     def __init__(self, spec: OperationalSpaceSpec, tree: KinematicTree, info: PlantInfo):
         self.spec = spec
         self.r = spec.dimension
-        self._tree = tree
+        self._tree = tree.kernel  # writable copies for the compiled kernels
         self._info = info
         self.point_rows = [np.array([_AXIS[a] for a in pt.axes], dtype=int) for pt in spec.points]
         n_pos = sum(len(rows) for rows in self.point_rows)
@@ -73,27 +73,41 @@ class OperationalSpace:
         self._point_bodies = [info.bodies[pt.body] for pt in spec.points]
         self._orientation_body = info.bodies[spec.body]
         self._world = info.plant.world_frame()
+        single = len(spec.points) == 1 and (self.is_pose or not spec.angles)
+        self._single_point = (
+            (
+                self._point_joint[0],
+                self._offset_columns[0][:, 0],
+                self._point_on_path[0],
+                self.point_rows[0],
+                self.is_pose,
+                self._rotation,
+                self._tree.revolute,
+                self._tree.ancestor_or_self,
+            )
+            if single
+            else None
+        )
 
     # ------------------------------------------------------------------ compiled kinematics
 
     def compiled(self, R, p, a, o, v) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
         """(x, J, J̇q̇, R_WF or None) from the compiled joint kinematics (R, p, a, o) at velocity v."""
-        tree = self._tree
-        revolute, ancestor = tree.revolute, tree.ancestor_or_self
-        if len(self._point_joint) == 1 and (self.is_pose or not self.spec.angles):
-            k = self._point_joint[0]
+        fast = self._single_point
+        if fast is not None:  # one point (position, or the full pose): every control tick
+            k, offset, on_path, rows, pose, rotation, revolute, ancestor = fast
             Rb = R[k]
-            point = Rb @ self._offset_columns[0][:, 0] + p[k]
-            on_path = self._point_on_path[0]
+            point = Rb @ offset + p[k]
             Jt = point_jacobian(point, a, o, revolute, on_path)
             bias_t = point_bias(Jt, v, a, revolute, on_path, ancestor)
-            if not self.is_pose:
-                rows = self.point_rows[0]
+            if not pose:
                 return point[rows], Jt[rows], bias_t[rows], None
             Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, on_path, ancestor)
-            R_op = Rb if self._rotation is None else Rb @ self._rotation
+            R_op = Rb if rotation is None else Rb @ rotation
             x = np.concatenate([point, rotation_to_rpy(R_op)])
             return x, np.vstack([Jt, Jw]), np.concatenate([bias_t, bias_w]), R_op
+        tree = self._tree
+        revolute, ancestor = tree.revolute, tree.ancestor_or_self
         n = tree.n
         x, J, Jdot_v = np.empty(self.r), np.empty((self.r, n)), np.empty(self.r)
         row = 0

@@ -85,6 +85,8 @@ class CableRobot:
         self._ctx = self.plant.CreateDefaultContext()
         self._world = self.plant.world_frame()
         self.cable_tables = tables = build_cable_tables(spec, tree)
+        self._kernel_tree = tree.kernel  # writable copies for the compiled kernels
+        self._kernel_tables = tables.kernel
         self.cables = CableRouting(tables, self.info)
         self.operational_space = OperationalSpace(spec.operational_space, tree, self.info)
         self.n = spec.n
@@ -188,7 +190,7 @@ class CableRobot:
         formed); tensions ≤ 0 or NaN apply nothing, as on the simulated plant."""
         q = self._check("q", q, self.n)
         f = np.asarray(tensions, dtype=float)
-        t = self.cable_tables
+        t = self._kernel_tables
         return cable_generalized_forces_at(
             q, self.kinematic_tree.kernel_arguments, t.group_joint, t.group_on_path, t.geometry_arguments, f
         )
@@ -265,7 +267,7 @@ class CableRobot:
     def segment_jacobians(self, terms: TickTerms, index: int) -> np.ndarray:
         """(2, 3, n) Jacobians of the end points of link segment ``index`` (of
         ``link_segment_bodies``) at the tick's state, from the compiled kinematics."""
-        tree = self.kinematic_tree
+        tree = self._kernel_tree
         on_path = tree.ancestor_or_self[:, self._segment_joint[index]]
         seg = terms.link_segments[index]
         return np.stack(
@@ -300,8 +302,8 @@ class CableRobot:
         C = self._vec(plant.CalcBiasTerm(ctx))
         G = -self._vec(plant.CalcGravityGeneralizedForces(ctx))
         R, p, a, o = self.joint_kinematics(q)
-        t = self.cable_tables
-        revolute = self.kinematic_tree.revolute
+        t = self._kernel_tables
+        revolute = self._kernel_tree.revolute
         P, u, _, lengths = cable_geometry(body_poses(R, p, t.group_joint), *t.geometry_arguments)
         Jp = cable_point_jacobians(P, t.point_group, t.group_on_path, a, o, revolute)
         L = cable_jacobian_rows(u, Jp, t.segment_start, t.segment_end, t.segment_cable, self.m)
@@ -339,8 +341,8 @@ class CableRobot:
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
         """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see
         :mod:`drake_cable.model.cable_derivatives`)."""
-        t = self.cable_tables
-        tree = self.kinematic_tree
+        t = self._kernel_tables
+        tree = self._kernel_tree
         return cable_jacobian_derivative(
             terms.cable_points,
             terms.cable_point_jacobians,
@@ -368,7 +370,7 @@ class CableRobot:
     def group_poses(self, q: np.ndarray) -> np.ndarray:
         """(G, 3, 4) world poses of the bodies carrying cable attachments at q (model order)."""
         R, p, _, _ = self.joint_kinematics(q)
-        return body_poses(R, p, self.cable_tables.group_joint)
+        return body_poses(R, p, self._kernel_tables.group_joint)
 
     def __repr__(self) -> str:
         return f"CableRobot({self.name!r}, n={self.n}, m={self.m}, p={self.p}, r={self.r})"

@@ -72,7 +72,7 @@ class CableActuation(LeafSystem):
         # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics
         # (its kinematic tree and cable tables, model order).
         self._plant = robot.plant
-        tables = robot.cable_tables
+        tables = robot.cable_tables.kernel  # writable copies: numba dispatches them faster
         self._tree = robot.kinematic_tree.kernel_arguments
         self._tables = tables.geometry_arguments
         self._group_joint = tables.group_joint

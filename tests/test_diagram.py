@@ -1,0 +1,60 @@
+"""The reference trajectory of every operational-space type starts at x0 = s2(q0), and a short
+closed-loop run of each type tracks it (runner, metrics and plots follow the layout)."""
+
+import numpy as np
+import pytest
+import yaml
+
+import drake_cable as dc
+from drake_cable.diagram import make_trajectory
+from drake_cable.model.loader import parse_spec
+from drake_cable.runner import run_scenario
+from drake_cable.scenario import OrientationConfig, TrajectoryConfig, load_scenario
+from tests.model_cases import OPERATIONAL_SPACES, two_body_model
+
+
+def hybrid_model(space: str) -> dict:
+    model = two_body_model("spatial_xyz", operational_space=OPERATIONAL_SPACES[space])
+    for body in model["bodies"]:
+        body["joint"]["actuated"] = True
+    return model
+
+
+@pytest.mark.parametrize("space", sorted(OPERATIONAL_SPACES))
+def test_reference_starts_at_x0_with_the_space_dimension(space):
+    robot = dc.load_robot(parse_spec(hybrid_model(space)))
+    q0 = robot.q_initial + 0.1
+    config = TrajectoryConfig(
+        shape="rose", duration=2.0, orientation=OrientationConfig(axis=[0, 1, 1], amplitude=0.2)
+    )
+    traj = make_trajectory(config, robot, q0)
+    assert traj.dimension == robot.r
+    x0, xd0, _ = traj.evaluate(0.0)
+    np.testing.assert_allclose(x0, robot.operational_coordinates(q0), atol=1e-12)
+    np.testing.assert_array_equal(xd0, 0.0)
+    x1 = traj.evaluate(0.6)[0]
+    assert np.abs(x1 - x0).max() > 1e-3  # it moves
+
+
+@pytest.mark.parametrize("space", ["orientation", "points", "pose_subset"])
+def test_a_short_run_of_each_new_space_tracks_its_reference(tmp_path, space):
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(hybrid_model(space)))
+    (tmp_path / "scenario.yaml").write_text(
+        """
+name: new_space
+robot: robot.yaml
+trajectory: {shape: rose, amplitude: 0.05, duration: 2.0, orientation: {axis: [0, 0, 1], amplitude: 0.1}}
+duration: 2.0
+controller: {rate_hz: 100, kp: [400], kd: [40], manipulability: {enabled: false}}
+theta: {alpha: 1.0e-9, beta: 0.0}
+"""
+    )
+    scenario = load_scenario(tmp_path / "scenario.yaml")
+    result = run_scenario(scenario, out_dir=tmp_path / "out")
+    assert result.success, result.summary["failure_reason"]
+    robot = dc.load_robot(tmp_path / "robot.yaml")
+    assert set(result.summary["rmse"]) == set(robot.operational_space.error_labels)
+    motion = np.abs(result.trace["x_d"] - result.trace["x_d"][0]).max(axis=0)
+    rmse = np.array([result.summary["rmse"][k] for k in robot.operational_space.error_labels])
+    assert motion.max() > 0.03 and np.all(rmse < 0.05 * motion.max()), (rmse, motion)
+    assert (tmp_path / "out" / "tracking.png").exists()
