@@ -124,8 +124,8 @@ def _wrenches_and_joint_frames(q, tree, group_joint, tables, tensions):
     """From q (model order): the per-group cable wrenches W (see ``_cable_wrenches``), the group
     poses X and the joints' world axes a and points o. ``tree`` is
     ``KinematicTree.kernel_arguments``, ``tables`` is ``CableTables.geometry_arguments``."""
-    order, parent, rotation, rotated, location, axis, revolute = tree
-    R, p, a, o = joint_kinematics(q, order, parent, rotation, rotated, location, axis, revolute)
+    order, parent, frame, axis, kind = tree
+    R, p, a, o = joint_kinematics(q, order, parent, frame, axis, kind)
     X = body_poses(R, p, group_joint)
     P, u, _, _ = cable_geometry(X, *tables)
     point_group, seg_start, seg_end, seg_cable = tables[0], tables[9], tables[10], tables[11]
@@ -141,10 +141,11 @@ def cable_wrenches_at(q, tree, group_joint, tables, tensions):
 
 
 @njit(cache=True)
-def _project_wrenches(W, X, group_on_path, a, o, revolute):
+def _project_wrenches(W, X, group_on_path, a, o, kind):
     """(n,) generalized forces Σ_g J_gᵀ W_g of per-group wrenches W (about the group bodies'
-    origins X, world frame), model order: a revolute joint k (world axis a_k through o_k) gets
-    a_k · (M_g + (p_g − o_k) × F_g), a prismatic one a_k · F_g, from every group on its subtree."""
+    origins X, world frame), model order: a revolute joint k (``kind[k] & 1``, world axis a_k
+    through o_k) gets a_k · (M_g + (p_g − o_k) × F_g), a prismatic one a_k · F_g, from every
+    group on its subtree."""
     n = a.shape[0]
     tau = np.zeros(n)
     for g in range(W.shape[0]):
@@ -155,7 +156,7 @@ def _project_wrenches(W, X, group_on_path, a, o, revolute):
         for k in range(n):
             if not group_on_path[g, k]:
                 continue
-            if revolute[k]:
+            if kind[k] & 1:
                 r0, r1, r2 = X[g, 0, 3] - o[k, 0], X[g, 1, 3] - o[k, 1], X[g, 2, 3] - o[k, 2]
                 t0 = M0 + r1 * F2 - r2 * F1
                 t1 = M1 + r2 * F0 - r0 * F2
@@ -172,7 +173,7 @@ def cable_generalized_forces_at(q, tree, group_joint, group_on_path, tables, ten
     order, f ≤ 0 and NaN dropped), without a Jacobian: the per-body wrenches of
     ``cable_wrenches_at`` projected on the joint axes (``_project_wrenches``)."""
     W, X, a, o = _wrenches_and_joint_frames(q, tree, group_joint, tables, tensions)
-    return _project_wrenches(W, X, group_on_path, a, o, tree[6])
+    return _project_wrenches(W, X, group_on_path, a, o, tree[4])
 
 
 @dataclass

@@ -104,11 +104,14 @@ class KinematicTree:
 
     @cached_property
     def kernel_arguments(self) -> tuple:
-        """(order, parent, rotation, rotated, location, axis, revolute): the arguments of
-        :func:`drake_cable.model.kinematics.joint_kinematics` after q, in that order (the
-        :attr:`kernel` copies)."""
+        """(order, parent, frame, axis, kind): the arguments of
+        :func:`drake_cable.model.kinematics.joint_kinematics` after q, from the :attr:`kernel`
+        copies: ``frame`` (n, 3, 4) is [rotation | location] and ``kind`` (n,) int64 is 1 for a
+        revolute joint, 0 for a prismatic one, plus 2 where ``rotated``."""
         k = self.kernel
-        return (k.order, k.parent, k.rotation, k.rotated, k.location, k.axis, k.revolute)
+        frame = np.concatenate([k.rotation, k.location[:, :, None]], axis=2)
+        kind = k.revolute.astype(np.int64) + 2 * k.rotated.astype(np.int64)
+        return (k.order, k.parent, frame, k.axis, kind)
 
 
 def build_kinematic_tree(spec: RobotSpec) -> KinematicTree:

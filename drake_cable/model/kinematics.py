@@ -4,7 +4,8 @@ Every joint of a model is a stack of single-DoF revolute/prismatic joints
 (:class:`~drake_cable.model.kinematic_tree.KinematicTree`): joint k's frame F has the fixed
 orientation R_PF (``rotation[k]``) and origin ``location[k]`` in its parent body's frame, and
 its unit ``axis[k]`` in F. With R_p, p_p the pose of the parent body and R_F = R_p·R_PF
-(R_F = R_p when ``rotated[k]`` is False: the product is skipped), joint k's child body has
+(R_F = R_p when ``rotated[k]`` is False: the product is skipped, so the arithmetic of
+unrotated frames is that of a plain parent-axes joint), joint k's child body has
 
     R_k = Rot_W(a_k, q_k) · R_F            (revolute)   or R_F              (prismatic)
     p_k = p_p + R_p · location_k + a_k q_k·[prismatic]
@@ -27,19 +28,20 @@ from numba import njit
 
 
 @njit(cache=True)
-def joint_kinematics(q, order, parent, rotation, rotated, location, axis, revolute):
+def joint_kinematics(q, order, parent, frame, axis, kind):
     """Per joint (model order): child-body rotations R (n, 3, 3) and positions p (n, 3), world
     axes a (n, 3) and joint points o (n, 3). The arguments after q are
     ``KinematicTree.kernel_arguments``: ``order`` lists joints parents-first; ``parent`` is the
-    joint carrying each joint's parent body (−1: the world). Written with scalar loops (no
-    temporaries): it runs at every integrator stage."""
+    joint carrying each joint's parent body (−1: the world); ``frame`` (n, 3, 4) is [R_PF | location];
+    ``kind`` is 1 for revolute joints, 0 for prismatic ones, plus 2 where R_PF is not the identity.
+    Written with scalar loops (no temporaries): it runs at every integrator stage."""
     n = q.shape[0]
     R = np.empty((n, 3, 3))
     p = np.empty((n, 3))
     a = np.empty((n, 3))
     o = np.empty((n, 3))
     Rp = np.empty((3, 3))
-    Rf = np.empty((3, 3))
+    Rr = np.empty((3, 3))
     pp = np.empty(3)
     for idx in range(n):
         k = order[idx]
@@ -56,23 +58,19 @@ def joint_kinematics(q, order, parent, rotation, rotated, location, axis, revolu
                     Rp[r, c] = R[j, r, c]
         for r in range(3):
             o[k, r] = (
-                pp[r] + Rp[r, 0] * location[k, 0] + Rp[r, 1] * location[k, 1] + Rp[r, 2] * location[k, 2]
+                pp[r] + Rp[r, 0] * frame[k, 0, 3] + Rp[r, 1] * frame[k, 1, 3] + Rp[r, 2] * frame[k, 2, 3]
             )
-        if rotated[k]:  # the joint frame's world orientation R_F = R_p · R_PF
+        Rf = Rp  # the joint frame's world orientation R_F = R_p · R_PF
+        if kind[k] >= 2:
             for r in range(3):
                 for c in range(3):
-                    Rf[r, c] = (
-                        Rp[r, 0] * rotation[k, 0, c]
-                        + Rp[r, 1] * rotation[k, 1, c]
-                        + Rp[r, 2] * rotation[k, 2, c]
+                    Rr[r, c] = (
+                        Rp[r, 0] * frame[k, 0, c] + Rp[r, 1] * frame[k, 1, c] + Rp[r, 2] * frame[k, 2, c]
                     )
-        else:
-            for r in range(3):
-                for c in range(3):
-                    Rf[r, c] = Rp[r, c]
+            Rf = Rr
         for r in range(3):
             a[k, r] = Rf[r, 0] * axis[k, 0] + Rf[r, 1] * axis[k, 1] + Rf[r, 2] * axis[k, 2]
-        if revolute[k]:
+        if kind[k] & 1:
             # R_k = R_F · Rot(axis, q) = Rot_W(a, q) · R_F (Rodrigues about the world axis a)
             cq, sq = np.cos(q[k]), np.sin(q[k])
             x, y, z = a[k, 0], a[k, 1], a[k, 2]

@@ -87,6 +87,7 @@ class CableRobot:
         self.cable_tables = tables = build_cable_tables(spec, tree)
         self._kernel_tree = tree.kernel  # writable copies for the compiled kernels
         self._kernel_tables = tables.kernel
+        self._tree_arguments = tree.kernel_arguments
         self.cables = CableRouting(tables, self.info)
         self.operational_space = OperationalSpace(spec.operational_space, tree, self.info)
         self.n = spec.n
@@ -192,7 +193,7 @@ class CableRobot:
         f = np.asarray(tensions, dtype=float)
         t = self._kernel_tables
         return cable_generalized_forces_at(
-            q, self.kinematic_tree.kernel_arguments, t.group_joint, t.group_on_path, t.geometry_arguments, f
+            q, self._tree_arguments, t.group_joint, t.group_on_path, t.geometry_arguments, f
         )
 
     def actuation_matrix(self, q) -> np.ndarray:
@@ -365,7 +366,8 @@ class CableRobot:
     def joint_kinematics(self, q: np.ndarray):
         """(R, p, a, o) of every joint's child body at q (model order), see
         :func:`drake_cable.model.kinematics.joint_kinematics`."""
-        return joint_kinematics(np.asarray(q, dtype=float), *self.kinematic_tree.kernel_arguments)
+        order, parent, frame, axis, kind = self._tree_arguments
+        return joint_kinematics(np.asarray(q, dtype=float), order, parent, frame, axis, kind)
 
     def group_poses(self, q: np.ndarray) -> np.ndarray:
         """(G, 3, 4) world poses of the bodies carrying cable attachments at q (model order)."""
