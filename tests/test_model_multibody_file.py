@@ -19,6 +19,7 @@ from tests.model_cases import random_states
 PLANAR = TEST_MODELS / "planar_arm.urdf"
 BALL = TEST_MODELS / "ball_arm.urdf"
 HEAD = TEST_MODELS / "universal_head.sdf"
+MJCF = TEST_MODELS / "mjcf_arm.xml"
 ACROBOT = "package://drake/examples/acrobot/Acrobot.urdf"
 
 
@@ -65,6 +66,26 @@ def head_model():
     }
 
 
+def mjcf_model():
+    return {
+        "name": "mjcf_arm",
+        "multibody": {"file": str(MJCF), "joints": {"shoulder": {"q_initial": [0.2]}}},
+        "cables": [
+            {
+                "name": "a",
+                "f_max": 100,
+                "route": [{"world": [1, 0, 2]}, {"body": "lower", "point": [0, 0, -0.2]}],
+            },
+            {
+                "name": "b",
+                "f_max": 100,
+                "route": [{"world": [-1, 0.5, 0]}, {"body": "slider", "point": [0, 0.1, 0]}],
+            },
+        ],
+        "operational_space": {"type": "position", "body": "slider"},
+    }
+
+
 def drake_parse(file):
     plant = MultibodyPlant(0.0)
     parser = Parser(plant)
@@ -83,7 +104,7 @@ def drake_index(robot, plant):
     return np.array(index)
 
 
-@pytest.mark.parametrize("model", [planar_model, head_model])
+@pytest.mark.parametrize("model", [planar_model, head_model, mjcf_model])
 def test_dynamics_equal_those_of_the_plant_drake_parses(model):
     data = model()
     robot = dc.load_robot(parse_spec(data, "mb.yaml"))
