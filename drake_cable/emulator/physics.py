@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from drake_cable.model.cables import _cable_geometry, cable_jacobian_rows
+from drake_cable.model.cables import cable_geometry, cable_jacobian_rows
 from drake_cable.model.kinematics import body_poses, cable_point_jacobians, joint_kinematics
 
 __all__ = ["ArmPhysics", "ArmSample", "ArmState", "winch_tensions"]
@@ -58,13 +58,14 @@ def winch_tensions(
 
 
 @njit(cache=True)
-def _cable_forces(q, v, winch, command, kinematics, group_joint, group_on_path, tables, params):
+def _cable_forces(q, v, winch, command, tree, revolute, group_joint, group_on_path, tables, params):
     """(lengths, L, f, stretch) at (q, v) with winch lengths l_w and the command (module
-    docstring); ``params`` = [τ_w, k, c, f_limit]."""
-    order, parent, location, axis, revolute = kinematics
-    R, p, a, o = joint_kinematics(q, order, parent, location, axis, revolute)
+    docstring); ``tree``: :attr:`KinematicTree.kernel_arguments`, ``tables``:
+    :attr:`CableTables.geometry_arguments`, ``params`` = [τ_w, k, c, f_limit]."""
+    order, parent, frame, axis, kind = tree
+    R, p, a, o = joint_kinematics(q, order, parent, frame, axis, kind)
     X = body_poses(R, p, group_joint)
-    P, u, _, lengths = _cable_geometry(X, *tables)
+    P, u, _, lengths = cable_geometry(X, *tables)
     Jp = cable_point_jacobians(P, tables[0], group_on_path, a, o, revolute)
     L = cable_jacobian_rows(u, Jp, tables[9], tables[10], tables[11], tables[12])
     m = lengths.shape[0]
@@ -126,7 +127,8 @@ def _step_and_forces(
     h,
     friction,
     decay,
-    kinematics,
+    tree,
+    revolute,
     group_joint,
     group_on_path,
     tables,
@@ -135,7 +137,7 @@ def _step_and_forces(
     """:func:`_step`, then :func:`_cable_forces` at the new state (one compiled call)."""
     q1, v1, w1 = _step(q, v, winch, command, M_d, C_d, minus_G_d, v_index, L, f, actuated, h, friction, decay)
     lengths, L1, f1, stretch = _cable_forces(
-        q1, v1, w1, command, kinematics, group_joint, group_on_path, tables, params
+        q1, v1, w1, command, tree, revolute, group_joint, group_on_path, tables, params
     )
     return q1, v1, w1, lengths, L1, f1, stretch
 
@@ -197,8 +199,15 @@ class ArmPhysics:
             [config.winch_time_constant, config.cable_stiffness, config.cable_damping, config.tension_limit],
             dtype=float,
         )
-        # the robot's compiled joint-tree and cable tables (model order)
-        self._tables = (robot._kin, robot._group_joint, robot._group_on_path, robot.cables._tables)
+        # the robot's kinematic tree and cable tables for the compiled kernels (model order)
+        tree, cables = robot.kinematic_tree.kernel, robot.cable_tables.kernel
+        self._tables = (
+            tree.kernel_arguments,
+            tree.revolute,
+            cables.group_joint,
+            cables.group_on_path,
+            cables.geometry_arguments,
+        )
         # the arm's own plant context (Drake order) for M, C, G
         self._plant = robot.plant
         self._context = robot.plant.CreateDefaultContext()
