@@ -5,9 +5,10 @@
 # one-period forward-dynamics step; encoder lengths come back and forward kinematics gives
 # (q, q'). See docs/hardware_mode.md.
 #
-# The default link is in-process LCM (memq://): `drake-cable run bmarm_helix_hardware --emulate`
-# plays the arm with the emulator in a thread. For a real arm set hardware.lcm_url to the lab's
-# URL (e.g. udpm://239.255.76.67:7667?ttl=0) or use `--serial-port /dev/ttyUSB0`.
+# `drake-cable run bmarm_helix_hardware --emulate` plays the arm with the emulator in a child
+# process over a pseudo-terminal (add --lockstep for the same numbers on any machine). For a
+# real arm set hardware.lcm.lcm_url to the lab's URL (e.g. udpm://239.255.76.67:7667?ttl=0) or
+# use `--serial-port /dev/ttyUSB0`; the default memq:// only reaches an arm in the same process.
 name: bmarm_helix_hardware
 robot: bmarm
 mode: hardware
@@ -36,7 +37,7 @@ simulation:
   max_tracking_error: 0.05
 hardware:
   transport: lcm
-  lcm_url: "memq://"
+  lcm: {lcm_url: "memq://"}
   watchdog_periods: 10
   max_length_rate: 0.5
   receive_lead: 0.0005

@@ -10,8 +10,21 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_cable.closed_loop import build_closed_loop
+from drake_cable.control.diagnostics import ControllerDiagnostics
+from drake_cable.learning.executors import ProcessExecutor, SerialExecutor
+from drake_cable.learning.optimizers import make_optimizer
 from drake_cable.model.robot import load_robot
+from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.run_loop import simulate
+from drake_cable.runner import run_with_emulator
+from drake_cable.scenario import load_scenario
+from drake_cable.systems.cable_actuation import CableActuation
+from drake_cable.systems.robot_plant import add_cable_robot
 
 ROBOTS = ("bmarm", "spiderarm", "fastkit_planar")
 
@@ -53,7 +66,6 @@ def _random_states(robot, count: int, seed: int = 0) -> tuple[np.ndarray, np.nda
 def bench_model(robots=ROBOTS, repeats: int = 2000) -> list[dict]:
     """Time one control tick's model terms (``CableRobot.tick_terms``) and one evaluation of
     the cable force system in both force modes, per robot, at distinct random states."""
-    from drake_cable.systems.cable_actuation import CableActuation
 
     rows = []
     for name in robots:
@@ -87,12 +99,6 @@ def _plant_step_times(robot, force_mode: str, chunks: int, steps: int = 100) -> 
     """Seconds per 1 ms RK2 step of the simulated plant with its cable system (the scenarios'
     integration), held at the static actuation of q_initial: ``chunks`` samples, each the
     mean over ``steps`` steps."""
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    from drake_cable.model.statics import minimum_norm_actuation
-    from drake_cable.systems.robot_plant import add_cable_robot
 
     builder = DiagramBuilder()
     systems = add_cable_robot(builder, robot, force_mode=force_mode)
@@ -139,23 +145,19 @@ CONTROLLER_SCENARIOS = {
 def bench_controller(repeats: int = 1, duration: float | None = None) -> list[dict]:
     """Per robot: controller tick time and QP solve time (p50 / p99 over all ticks of the
     runs) and the real-time factor of a full run (best of ``repeats``), all avoidance terms on."""
-    from drake_cable.control.reactive import DIAG
-    from drake_cable.diagram import build_diagram
-    from drake_cable.runner import simulate
-    from drake_cable.scenario import load_scenario
 
     rows = []
     for robot, name in CONTROLLER_SCENARIOS.items():
         scenario = load_scenario(name)
         if duration is not None:
             scenario.duration = duration
-        built = build_diagram(scenario)
+        built = build_closed_loop(scenario)
         ticks, solves, rtf, wall = [], [], [], []
         for _ in range(repeats):
             result = simulate(built)
             d = result.trace["diagnostics"]
-            ticks.append(d[:, DIAG["tick_time"]])
-            solves.append(d[:, DIAG["solve_time"]])
+            ticks.append(ControllerDiagnostics(d.T).tick_time)
+            solves.append(ControllerDiagnostics(d.T).solve_time)
             rtf.append(result.summary["real_time_factor"])
             wall.append(result.summary["wall_time_s"])
         tick = np.concatenate(ticks)
@@ -178,17 +180,13 @@ def bench_ilc(
     """Rollouts per second of the ILC executors on the same θs (the first pattern-search poll
     points), measured in one run: the serial executor and a process pool per worker count.
     Diagram building and worker start-up are excluded (they happen once per ILC run)."""
-    from drake_cable.learning.executors import ProcessExecutor, SerialExecutor
-    from drake_cable.learning.ilc import _make_optimizer
-    from drake_cable.model.robot import load_robot
-    from drake_cable.scenario import load_scenario
 
     scenario = load_scenario(scenario_name)
     if duration is not None:
         scenario.duration = duration
     n = load_robot(scenario.robot_path()).n
     lower, upper = scenario.ilc.bounds(n)
-    opt = _make_optimizer(scenario.ilc, scenario.theta0(n), lower, upper)
+    opt = make_optimizer(scenario.ilc, scenario.theta0(n), lower, upper)
     thetas = opt.ask()[:rollouts]
     rows = []
     for w in workers:
@@ -223,8 +221,6 @@ def bench_hardware(repeats: int = 1, duration: float | None = None, helix_10s: b
     deadline misses, the loop process's CPU share, the emulator's achieved status rate and the
     outcome. ``helix_10s``: the 10 s helix of ``bmarm_helix_ilc``'s pace (else the shipped 20 s
     one); ``duration`` shortens the run."""
-    from drake_cable.hardware.station import run_with_emulator
-    from drake_cable.scenario import load_scenario
 
     rows = []
     for i in range(repeats):

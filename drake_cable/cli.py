@@ -3,15 +3,31 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
+from pathlib import Path
 
 import numpy as np
 
+from drake_cable import bench
+from drake_cable.closed_loop import build_closed_loop
+from drake_cable.emulator.arm import ArmEmulator
+from drake_cable.emulator.lockstep import clock_client, clock_listener, serve_clock
 from drake_cable.errors import DrakeCableError
+from drake_cable.hardware.links import open_transport
+from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
+from drake_cable.learning.ilc import run_ilc
+from drake_cable.model.robot import load_robot
+from drake_cable.outputs import write_run
+from drake_cable.realtime import elevate, restore
+from drake_cable.run_loop import simulate
+from drake_cable.runner import run_scenario, run_with_emulator
+from drake_cable.scenario import apply_overrides, load_scenario
+from drake_cable.study import run_study
 
 
 def _cmd_describe(args) -> int:
-    from drake_cable.model.robot import load_robot
 
     robot = load_robot(args.robot)
     q = robot.q_initial if args.q is None else np.array(args.q, dtype=float)
@@ -35,7 +51,6 @@ def _cmd_describe(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from drake_cable import bench
 
     if args.what == "model":
         repeats = args.repeats or 2000
@@ -128,10 +143,6 @@ def _print_summary(summary: dict) -> None:
 
 
 def _cmd_run(args) -> int:
-    from pathlib import Path
-
-    from drake_cable.runner import run_scenario
-    from drake_cable.scenario import apply_overrides, load_scenario
 
     scenario = apply_overrides(load_scenario(args.scenario), args.set)
     if args.duration is not None:
@@ -156,8 +167,6 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / scenario.name
     progress = not args.no_progress and sys.stderr.isatty()
     if args.emulate:
-        from drake_cable.hardware.station import run_with_emulator
-
         clock = "lock-step" if args.lockstep else "real time"
         print(f"{scenario.name}: emulated arm in a child process over a pty ({clock})", flush=True)
         result, _ = run_with_emulator(
@@ -169,15 +178,11 @@ def _cmd_run(args) -> int:
             announce=lambda line: print(line, flush=True),
         )
     elif args.lockstep_clock:
-        from drake_cable.diagram import build_diagram
-        from drake_cable.emulator.lockstep import clock_client
-        from drake_cable.runner import simulate, write_run
-
         try:
             clock = clock_client(args.lockstep_clock)
         except (OSError, FileNotFoundError) as exc:
             raise DrakeCableError(f"--lockstep-clock: {exc}") from None
-        built = build_diagram(scenario, clock=clock)
+        built = build_closed_loop(scenario, clock=clock)
         try:
             result = simulate(built, progress=progress)
         finally:
@@ -193,14 +198,6 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_emulate(args) -> int:
-    import signal
-
-    from drake_cable.emulator.arm import ArmEmulator
-    from drake_cable.emulator.lockstep import clock_listener, serve_clock
-    from drake_cable.hardware.station import open_transport
-    from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
-    from drake_cable.realtime import elevate, restore
-    from drake_cable.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     hw = scenario.hardware
@@ -209,15 +206,15 @@ def _cmd_emulate(args) -> int:
         transport = SerialTransport(FdPort(master, write_timeout=0.002), "arm")
         banner = f"serial: {path}"
     else:
-        if hw.lcm_url.startswith("memq"):
+        if hw.lcm.lcm_url.startswith("memq"):
             raise DrakeCableError(
-                f"emulate --transport lcm: {scenario.name}'s hardware.lcm_url is {hw.lcm_url!r}, which only "
-                "works inside one process; set hardware.lcm_url to a network URL (e.g. "
+                f"emulate --transport lcm: {scenario.name}'s hardware.lcm.lcm_url is {hw.lcm.lcm_url!r}, which only "
+                "works inside one process; set hardware.lcm.lcm_url to a network URL (e.g. "
                 "udpm://239.255.76.67:7667?ttl=0), use --transport serial, or run the scenario with "
                 "'drake-cable run SCENARIO --emulate' (an emulator in a child process)"
             )
         transport = open_transport(hw, "arm")
-        banner = f"lcm: {hw.lcm_url} (commands {hw.command_channel}, status {hw.status_channel})"
+        banner = f"lcm: {hw.lcm.lcm_url} (commands {hw.command_channel}, status {hw.status_channel})"
     emulator = ArmEmulator.from_scenario(scenario, transport, owns_transport=True)
     listener = None
     if args.lockstep:
@@ -267,10 +264,6 @@ def _cmd_emulate(args) -> int:
 
 
 def _cmd_ilc(args) -> int:
-    from pathlib import Path
-
-    from drake_cable.learning.ilc import run_ilc
-    from drake_cable.scenario import apply_overrides, load_scenario
 
     scenario = apply_overrides(load_scenario(args.scenario), args.set)
     if args.duration is not None:
@@ -299,7 +292,6 @@ def _cmd_ilc(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from drake_cable.study import run_study
 
     rows = run_study(
         args.study,
@@ -371,7 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--transport",
         choices=["serial", "lcm"],
         default="serial",
-        help="serial: a new pseudo-terminal (its path is printed first); lcm: the scenario's hardware.lcm_url",
+        help="serial: a new pseudo-terminal (its path is printed first); lcm: the scenario's hardware.lcm.lcm_url",
     )
     p.add_argument("--duration", type=float, help="stop after this many seconds (default: until stopped)")
     p.add_argument(
@@ -429,9 +421,6 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    import signal
-    import threading
-
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = None

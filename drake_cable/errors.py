@@ -34,3 +34,7 @@ class ScenarioError(DrakeCableError):
 
 class TrajectoryError(DrakeCableError):
     """A reference trajectory is invalid or cannot be followed by the robot."""
+
+
+class HardwareError(DrakeCableError):
+    """The link to the arm cannot be opened or used (bad device path, unreachable LCM URL, …)."""

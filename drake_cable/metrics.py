@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_cable.control.reactive import DIAG
+from drake_cable.control.diagnostics import ControllerDiagnostics
+from drake_cable.control.tracking import tracking_error
 
 
 def _stat(values: np.ndarray) -> float | None:
@@ -25,8 +26,6 @@ def _stat(values: np.ndarray) -> float | None:
 
 def tracking_errors(robot, x: np.ndarray, x_d: np.ndarray, rotations: np.ndarray | None) -> np.ndarray:
     """(N, r) errors e_k: x_d − x, with rotation-vector rows for the orientation rows."""
-    from drake_cable.control.tracking import tracking_error
-
     space = robot.operational_space
     if not space.has_orientation:
         return x_d - x
@@ -71,8 +70,8 @@ def summarize(robot, trace: dict) -> dict:
     summary["mean_direct_actuation_norm"] = (
         float(np.mean(np.linalg.norm(a[:, robot.m :], axis=1))) if robot.p else None
     )
-    tick_ms = diag[:, DIAG["tick_time"]] * 1e3
-    solve_ms = diag[:, DIAG["solve_time"]] * 1e3
+    tick_ms = ControllerDiagnostics(diag.T).tick_time * 1e3
+    solve_ms = ControllerDiagnostics(diag.T).solve_time * 1e3
     summary["controller_time_ms"] = {
         "mean": float(np.mean(tick_ms)),
         "p50": float(np.median(tick_ms)),
@@ -83,9 +82,9 @@ def summarize(robot, trace: dict) -> dict:
         "p50": float(np.median(solve_ms)),
         "p99": float(np.percentile(solve_ms, 99)),
     }
-    summary["min_manipulability"] = _stat(diag[:, DIAG["manipulability"]])
-    summary["min_cable_link_distance"] = _stat(diag[:, DIAG["delta_min"]])
-    summary["min_joint_limit_margin"] = _stat(diag[:, DIAG["joint_limit_margin"]])
-    summary["max_eom_residual"] = float(np.max(diag[:, DIAG["eom_residual"]]))
-    summary["ticks_with_hard_rows"] = int(np.sum(diag[:, DIAG["hard_rows_active"]] > 0))
+    summary["min_manipulability"] = _stat(ControllerDiagnostics(diag.T).manipulability)
+    summary["min_cable_link_distance"] = _stat(ControllerDiagnostics(diag.T).delta_min)
+    summary["min_joint_limit_margin"] = _stat(ControllerDiagnostics(diag.T).joint_limit_margin)
+    summary["max_eom_residual"] = float(np.max(ControllerDiagnostics(diag.T).eom_residual))
+    summary["ticks_with_hard_rows"] = int(np.sum(ControllerDiagnostics(diag.T).hard_rows_active > 0))
     return summary

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_cable.control.reactive import DIAG
+from drake_cable.control.diagnostics import ControllerDiagnostics
 
 
 def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, squeeze=True):
@@ -89,7 +89,7 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     axes[-1, 0].set_xlabel("t [s]")
     written.append(save_figure(fig, out / "actuation.png"))
 
-    K = tr["diagnostics"][:, DIAG["manipulability"]]
+    K = ControllerDiagnostics(tr["diagnostics"].T).manipulability
     if np.any(np.isfinite(K)):
         fig, ax = new_figure(figsize=(8, 3))
         ax.plot(t, K, lw=1.2)
@@ -99,7 +99,7 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
         _failure_line(ax, summary)
         written.append(save_figure(fig, out / "manipulability.png"))
 
-    delta = tr["diagnostics"][:, DIAG["delta_min"]]
+    delta = ControllerDiagnostics(tr["diagnostics"].T).delta_min
     if scenario is not None and scenario.controller.interference.enabled and np.any(np.isfinite(delta)):
         cfg = scenario.controller.interference
         fig, ax = new_figure(figsize=(8, 3))

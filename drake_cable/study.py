@@ -15,8 +15,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_cable.config.simulation import FeedbackConfig
+from drake_cable.config.trajectory import TrajectoryConfig
 from drake_cable.errors import DrakeCableError, ScenarioError
-from drake_cable.scenario import FeedbackConfig, TrajectoryConfig
+from drake_cable.learning.ilc import run_ilc
+from drake_cable.scenario import apply_overrides, load_scenario, resolve_scenario_path
 
 
 @dataclass
@@ -71,10 +76,7 @@ class StudySettings:
 
 
 def load_study(path: str | Path) -> StudySettings:
-    from pydrake.common.yaml import yaml_load_typed
-
-    from drake_cable.scenario import resolve_scenario_path
-
+    """Load a study file (or a shipped study by name); raises ScenarioError naming the file."""
     path = resolve_scenario_path(path)
     try:
         study = yaml_load_typed(schema=StudySettings, data=path.read_text())
@@ -91,8 +93,6 @@ def load_study(path: str | Path) -> StudySettings:
 def case_scenario(study: StudySettings, case: StudyCase, quick: bool, overrides: list[str] | None = None):
     """The scenario of one case (base scenario + the case's changes + noisy feedback + ILC
     budget), then ``overrides`` (``KEY=VALUE``, see :func:`drake_cable.scenario.apply_overrides`)."""
-    from drake_cable.scenario import apply_overrides, check_scenario, load_scenario
-
     s = load_scenario(case.scenario)
     s.name = case.name
     s.trajectory = copy.deepcopy(case.trajectory)
@@ -109,7 +109,7 @@ def case_scenario(study: StudySettings, case: StudyCase, quick: bool, overrides:
     s.ilc.performance.normalization = study.normalization
     if quick:
         s.duration = min(study.quick_duration, s.trajectory.duration)
-    check_scenario(s)
+    s.check(case.name)
     return apply_overrides(s, overrides) if overrides else s
 
 
@@ -143,8 +143,6 @@ def run_study(
     and reuses finished ones (nothing is recomputed; a case folder of other settings is an
     error). ``overrides`` apply to every case's scenario (e.g. ``controller.avoidance_form=caspr``).
     """
-    from drake_cable.learning.ilc import run_ilc
-
     study = load_study(study_path)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -157,7 +155,8 @@ def run_study(
             result = run_ilc(
                 scenario,
                 case_dir,
-                resume=True,  # a case's folder belongs to the study: an interrupted case continues
+                # a case's folder belongs to the study: an interrupted or finished case continues
+                resume=(case_dir / "checkpoint.json").exists(),
                 executor=executor,
                 workers=workers,
                 address=address,

@@ -4,10 +4,11 @@ differences, the segment distance and the combination."""
 import numpy as np
 import pytest
 
+from drake_cable.config.controller import InterferenceSettings, JointLimitSettings, ManipulabilitySettings
 from drake_cable.control.avoidance import AvoidanceResult, avoiding_acceleration, combine, sigmoid_weight
-from drake_cable.control.interference import InterferenceAvoidance, InterferenceSettings
-from drake_cable.control.joint_limits import JointLimitAvoidance, JointLimitSettings
-from drake_cable.control.manipulability import ManipulabilityAvoidance, ManipulabilitySettings
+from drake_cable.control.interference import InterferenceAvoidance
+from drake_cable.control.joint_limits import JointLimitAvoidance
+from drake_cable.control.manipulability import ManipulabilityAvoidance
 from drake_cable.control.segments import segment_distance, segment_distances
 
 UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]

@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 
 import drake_cable as dc
-from drake_cable.control.interference import InterferenceSettings
-from drake_cable.control.joint_limits import JointLimitSettings
-from drake_cable.control.manipulability import ManipulabilitySettings
-from drake_cable.control.reactive import DIAG, NONFINITE, ControllerSettings, ReactiveLaw, theta_vector
-from drake_cable.control.solvers import INFEASIBLE, OK
+from drake_cable.config.controller import (
+    ControllerSettings,
+    InterferenceSettings,
+    JointLimitSettings,
+    ManipulabilitySettings,
+)
+from drake_cable.config.scenario import theta_vector
+from drake_cable.control.diagnostics import INFEASIBLE, NONFINITE, OK, ControllerDiagnostics
+from drake_cable.control.reactive import ReactiveLaw
 from drake_cable.control.tracking import tracking_error
 from drake_cable.model.loader import parse_spec
 from tests.model_cases import OPERATIONAL_SPACES, two_body_model
@@ -66,7 +70,7 @@ def test_solution_satisfies_eom_and_bounds(robots, name):
         residual = t.M @ res.qdd + t.C + t.G - t.B @ res.a
         assert np.abs(residual).max() < 1e-6
         assert np.all(res.a >= a_min - 1e-9) and np.all(res.a <= a_max + 1e-9)
-        assert res.diagnostics[DIAG["eom_residual"]] < 1e-6
+        assert ControllerDiagnostics(res.diagnostics).eom_residual < 1e-6
         for r in res.avoidance:
             if r.hard_active and np.any(r.gradient):
                 hard_ticks += 1
@@ -144,15 +148,15 @@ def test_non_finite_input_is_a_status(robots):
     q, v, ref = random_tick(robot, np.random.default_rng(14))
     q[1] = np.nan
     res = law.step(q, v, ref, theta_vector(np.zeros(4), 1e-6, 0.0))
-    assert res.status == NONFINITE and res.diagnostics[DIAG["status"]] == NONFINITE
+    assert res.status == NONFINITE and ControllerDiagnostics(res.diagnostics).status == NONFINITE
 
 
 def test_bad_settings_raise_value_errors(robots):
     with pytest.raises(ValueError, match="kp"):
         ReactiveLaw(robots["bmarm"], ControllerSettings(kp=[1, 2]))
-    with pytest.raises(ValueError, match="unknown QP solver"):
+    with pytest.raises(ValueError, match="unknown solver"):
         ReactiveLaw(robots["bmarm"], ControllerSettings(solver="gurobi"))
-    with pytest.raises(ValueError, match="avoidance_form must be one of paper, caspr"):
+    with pytest.raises(ValueError, match="avoidance_form: unknown avoidance form"):
         ReactiveLaw(robots["bmarm"], ControllerSettings(avoidance_form="matlab"))
     with pytest.raises(ValueError, match="has no segment"):
         ReactiveLaw(
@@ -205,9 +209,9 @@ def test_every_operational_space_type_gives_a_consistent_tick(space):
     theta = theta_vector(np.zeros(robot.n), 1e-12, 0.0)  # efforts unbounded: q̈ = q̈_T
     result = law.step(q, np.zeros(robot.n), reference, theta)
     assert result.status == OK, result.reason
-    assert result.diagnostics[DIAG["tracking_error"]] == pytest.approx(0.0, abs=1e-12)
-    assert result.diagnostics[DIAG["eom_residual"]] < 1e-8
-    orientation_error = result.diagnostics[DIAG["orientation_error"]]
+    assert ControllerDiagnostics(result.diagnostics).tracking_error == pytest.approx(0.0, abs=1e-12)
+    assert ControllerDiagnostics(result.diagnostics).eom_residual < 1e-8
+    orientation_error = ControllerDiagnostics(result.diagnostics).orientation_error
     assert (
         (orientation_error == pytest.approx(0.0, abs=1e-12))
         if space_rows.has_orientation

@@ -2,10 +2,12 @@
 links that cannot be opened give a HardwareError naming the setting."""
 
 import pytest
+from pydrake.common.yaml import yaml_dump_typed
 
 import drake_cable as dc
-from drake_cable.hardware.config import HardwareConfig
-from drake_cable.hardware.station import HardwareError, open_transport
+from drake_cable.config.hardware import HardwareConfig
+from drake_cable.errors import HardwareError
+from drake_cable.hardware.links import open_transport
 from drake_cable.scenario import load_scenario, parse_scenario
 
 HW = "robot: bmarm\nmode: hardware\ncontroller: {rate_hz: 200}\n"
@@ -13,7 +15,7 @@ HW = "robot: bmarm\nmode: hardware\ncontroller: {rate_hz: 200}\n"
 
 def test_shipped_hardware_scenario():
     s = load_scenario("bmarm_helix_hardware")
-    assert s.mode == "hardware" and s.hardware.transport == "lcm" and s.hardware.lcm_url == "memq://"
+    assert s.mode == "hardware" and s.hardware.transport == "lcm" and s.hardware.lcm.lcm_url == "memq://"
     assert s.controller.rate_hz == 200 and s.controller.kp == [20000] and s.controller.kd == [282]
     assert s.theta.alpha == 1e-6 and s.theta.beta == 1.0 and s.q_initial == [0.08, 0, 0, -0.2]
     t = s.trajectory
@@ -22,7 +24,7 @@ def test_shipped_hardware_scenario():
 
 def test_defaults_are_valid_in_both_modes():
     s = parse_scenario(HW, "hw.yaml")
-    assert s.hardware == HardwareConfig()
+    assert yaml_dump_typed(s.hardware) == yaml_dump_typed(HardwareConfig())  # Drake's structs have no ==
     assert s.hardware.watchdog_periods == 10 and s.hardware.realtime_rate == 1.0
     # a 1 kHz simulation scenario is not held to the hardware event timing
     parse_scenario("robot: bmarm\ncontroller: {rate_hz: 1000}\n", "sim.yaml")
@@ -34,7 +36,7 @@ def test_defaults_are_valid_in_both_modes():
         ("hardware: {transport: can}", "hardware.transport: must be one of lcm, serial"),
         ("hardware: {transport: serial}", "hardware.serial_port: must name the serial device"),
         ("hardware: {watchdog_periods: 0}", "hardware.watchdog_periods: must be an integer >= 1"),
-        ("hardware: {lcm_url: ''}", "hardware.lcm_url: must be set"),
+        ("hardware: {lcm: {lcm_url: ''}}", "hardware.lcm.lcm_url: must be set"),
         ("hardware: {status_channel: DRAKE_CABLE_COMMAND}", "hardware.status_channel: must differ"),
         ("hardware: {max_length_rate: -1}", "hardware.max_length_rate: must be positive"),
         ("hardware: {realtime_rate: 0}", "hardware.realtime_rate: must be positive"),
@@ -67,7 +69,7 @@ def test_links_that_cannot_be_opened_are_named(tmp_path):
 
 
 def test_build_diagram_rejects_a_transport_in_simulation_mode():
-    from drake_cable.diagram import build_diagram
+    from drake_cable.closed_loop import build_closed_loop
 
     with pytest.raises(dc.ScenarioError, match="only used in mode hardware"):
-        build_diagram(parse_scenario("robot: bmarm\n", "sim.yaml"), lcm=object())
+        build_closed_loop(parse_scenario("robot: bmarm\n", "sim.yaml"), lcm=object())

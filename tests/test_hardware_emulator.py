@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from drake_cable.config.hardware import EmulatorConfig, HardwareConfig
 from drake_cable.emulator.arm import ArmEmulator
 from drake_cable.emulator.physics import winch_tensions
-from drake_cable.hardware.config import EmulatorConfig, HardwareConfig
+from drake_cable.hardware.links import memq_link, pty_link
 from drake_cable.hardware.messages import FAULT_TENSION_LIMIT, CableCommand
-from drake_cable.hardware.station import memq_link, pty_link
 from drake_cable.model.robot import load_robot
 from drake_cable.model.statics import minimum_norm_actuation
 

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_cable.hardware.config import HardwareConfig
+from drake_cable.config.hardware import HardwareConfig
 from drake_cable.hardware.messages import ArmStatus
 from drake_cable.hardware.serial_framing import REJECT_REASONS
 from drake_cable.hardware.transport import Transport
 from drake_cable.model.statics import minimum_norm_actuation
-from drake_cable.systems.hardware import HARDWARE_STATUS, HW_STATUS, HardwareInterface
+from drake_cable.systems.hardware_interface import HARDWARE_STATUS_FIELDS, HardwareInterface, HardwareStatus
 from drake_cable.systems.sensors import CableLengthSensor, JointEncoders
 
 PERIOD = 0.005
@@ -78,7 +78,7 @@ class Rig:
         return self.hw.GetOutputPort(name).Eval(self.context).copy()
 
     def status(self, name):
-        return self.out("status")[HW_STATUS[name]]
+        return getattr(HardwareStatus(self.out("status")), name)
 
 
 @pytest.fixture
@@ -95,7 +95,7 @@ def test_ports_match_the_simulated_sensors(robots):
         assert hw.GetOutputPort("lengths").size() == sensor.GetOutputPort("lengths").size() == robot.m
         assert hw.GetOutputPort("encoders").size() == encoders.GetOutputPort("encoders").size() == robot.p
         assert hw.GetOutputPort("tensions").size() == robot.m
-        assert hw.GetOutputPort("status").size() == len(HARDWARE_STATUS)
+        assert hw.GetOutputPort("status").size() == len(HARDWARE_STATUS_FIELDS)
         assert hw.GetInputPort("actuation").size() == robot.m + robot.p
         assert hw.GetInputPort("state_estimate").size() == 2 * robot.n
 
@@ -275,17 +275,17 @@ def test_lockstep_receive_advances_the_arm_and_reads_its_status(robots):
     expected = [(0.0, -1)] + [(round((k + 1) * PERIOD - lead, 9), k) for k in range(3)]
     assert clock.calls == expected
     status = hw.status(context)
-    assert status[HW_STATUS["status_seq"]] == 3 and status[HW_STATUS["periods_since_status"]] == 0
+    assert status.status_seq == 3 and status.periods_since_status == 0
     # latencies and send times are in the diagram's time: 0 jitter, latency = the arm's answer time
     np.testing.assert_allclose(np.diff(hw.timing.send_times), PERIOD, atol=1e-12)
     np.testing.assert_allclose(hw.timing.latencies, PERIOD - lead - hw.config.send_delay, atol=1e-9)
     clock.lost = True  # the arm stops answering: periods without a status, no wait
     simulator.AdvanceTo(6 * PERIOD)
-    assert hw.status(context)[HW_STATUS["periods_since_status"]] == 3
+    assert hw.status(context).periods_since_status == 3
 
 
 def test_deadline_overruns_are_measured_against_the_anchor():
-    from drake_cable.systems.hardware import HardwareTiming
+    from drake_cable.systems.hardware_timing import HardwareTiming
 
     timing = HardwareTiming()
     timing.anchor = 100.0

@@ -23,9 +23,11 @@ import time
 import numpy as np
 import pytest
 
-from drake_cable.diagram import build_diagram
-from drake_cable.hardware.station import emulated_arm, run_with_emulator
-from drake_cable.runner import run_scenario, simulate, write_run
+from drake_cable.closed_loop import build_closed_loop
+from drake_cable.emulator.in_process import emulated_arm
+from drake_cable.outputs import write_run
+from drake_cable.run_loop import simulate
+from drake_cable.runner import run_scenario, run_with_emulator
 from drake_cable.scenario import load_scenario
 
 PERIOD = 0.005
@@ -70,7 +72,7 @@ def lockstep_run(s, via, hook=None, tmp_path=None):
     """One lock-step run against an in-process arm; returns (result, arm, built)."""
     with emulated_arm(s, via, lockstep=True) as arm:
         clock = arm.clock if hook is None else HookedClock(arm.clock, hook)
-        built = build_diagram(s, transport=arm.transport, clock=clock)
+        built = build_closed_loop(s, transport=arm.transport, clock=clock)
         try:
             result = simulate(built)
         finally:
@@ -135,7 +137,7 @@ def test_losing_the_arm_trips_the_watchdog(how):
 
     with emulated_arm(s, "lcm" if how == "stop" else "serial", lockstep=True) as arm:
         arms["arm"] = arm
-        built = build_diagram(s, transport=arm.transport, clock=HookedClock(arm.clock, lose))
+        built = build_closed_loop(s, transport=arm.transport, clock=HookedClock(arm.clock, lose))
         result = simulate(built)
         built.close()
     summary = result.summary
@@ -271,7 +273,7 @@ def test_cli_emulate_lcm_refuses_memq(capsys):
 
     assert main(["emulate", "bmarm_helix_hardware", "--transport", "lcm"]) == 2
     err = capsys.readouterr().err
-    assert "hardware.lcm_url is 'memq://'" in err and "only works inside one process" in err
+    assert "hardware.lcm.lcm_url is 'memq://'" in err and "only works inside one process" in err
 
 
 def test_cli_emulate_serial_lockstep_then_run_serial_port(tmp_path):

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_cable.learning.optimizer import Optimizer, optimizer_from_state
+from drake_cable.learning.optimizer import Optimizer
+from drake_cable.learning.optimizers import optimizer_from_state
 from drake_cable.learning.pattern_search import PatternSearch
 
 C = np.array([1.0, 2.0, 3.0, 0.5])

@@ -6,9 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from drake_cable.control.reactive import DIAG, TIMING_DIAGNOSTICS
-from drake_cable.diagram import build_diagram
-from drake_cable.runner import run_scenario, simulate
+from drake_cable.closed_loop import build_closed_loop
+from drake_cable.control.diagnostics import TIMING_FIELDS, ControllerDiagnostics
+from drake_cable.run_loop import simulate
+from drake_cable.runner import run_scenario
 from drake_cable.scenario import load_scenario, parse_scenario
 
 SET_POINT = """
@@ -33,7 +34,7 @@ def test_static_set_point_is_reached():
 
 
 def comparable(trace):
-    keep = [i for i, n in enumerate(trace["diagnostics_names"]) if n not in TIMING_DIAGNOSTICS]
+    keep = [i for i, n in enumerate(trace["diagnostics_names"]) if n not in TIMING_FIELDS]
     return {
         k: (v[:, keep] if k == "diagnostics" else v) for k, v in trace.items() if k != "diagnostics_names"
     }
@@ -44,7 +45,7 @@ def test_same_scenario_twice_gives_identical_traces():
     s.duration = 1.0
     a = run_scenario(s).trace
     b = run_scenario(s).trace
-    built = build_diagram(s)
+    built = build_closed_loop(s)
     c = simulate(built).trace
     d = simulate(built).trace  # a reset diagram reproduces the run exactly
     for other in (b, c, d):
@@ -63,13 +64,13 @@ def test_tracking_error_bound_ends_the_run_as_a_failure():
 
 
 def test_infeasible_controller_ends_the_run_as_a_failure():
-    built = build_diagram(parse_scenario(SET_POINT, "set_point.yaml"))
+    built = build_closed_loop(parse_scenario(SET_POINT, "set_point.yaml"))
     built.controller.law.a_max = built.controller.law.a_min - 1.0  # contradictory bounds
     result = simulate(built)
     assert not result.success
     assert result.summary["failure_time"] == 0.0
     assert "infeasible" in result.summary["failure_reason"]
-    assert result.trace["diagnostics"][-1, DIAG["status"]] == 1
+    assert ControllerDiagnostics(result.trace["diagnostics"][-1]).status == 1
 
 
 def test_outputs_are_written(tmp_path):

@@ -13,11 +13,11 @@ SHIPPED = shipped_scenarios()
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_scenarios_load_and_build(name):
-    from drake_cable.diagram import build_diagram
+    from drake_cable.closed_loop import build_closed_loop
 
     s = load_scenario(name)
     assert s.name == name
-    built = build_diagram(s)
+    built = build_closed_loop(s)
     assert built.trajectory.duration > 0
     np.testing.assert_allclose(
         built.trajectory.evaluate(0.0)[0][:3], built.robot.operational_point(built.q0), atol=1e-12
@@ -44,9 +44,12 @@ def test_table_iii_scenarios_are_shipped():
         ("robot: bmarm\ntrajectory: {duration: -1}\n", "trajectory.duration: must be positive"),
         ("robot: bmarm\ncontroller: {rate_hz: 0}\n", "controller.rate_hz"),
         ("robot: bmarm\ntheta: {alpha: 0}\n", "theta.alpha"),
-        ("robot: bmarm\nsimulation: {max_step_size: 0.005}\n", "5 ms steps diverge"),
+        ("robot: bmarm\nsimulation: {simulator: {max_step_size: 0.005}}\n", "5 ms steps diverge"),
         ("robot: bmarm\ncontroller: {solver: cplex}\n", "controller.solver: unknown solver"),
-        ("robot: bmarm\ncontroller: {avoidance_form: matlab}\n", "controller.avoidance_form: unknown form"),
+        (
+            "robot: bmarm\ncontroller: {avoidance_form: matlab}\n",
+            "controller.avoidance_form: unknown avoidance form",
+        ),
         ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "could not convert"),
     ],
 )
@@ -56,16 +59,16 @@ def test_bad_scenarios(text, message):
 
 
 def test_errors_found_at_build_time_name_the_field():
-    from drake_cable.diagram import build_diagram
+    from drake_cable.closed_loop import build_closed_loop
 
     with pytest.raises(dc.ScenarioError, match="q_initial: expected 4 finite values"):
-        build_diagram(parse_scenario("robot: bmarm\nq_initial: [0, 0]\n", "bad.yaml"))
+        build_closed_loop(parse_scenario("robot: bmarm\nq_initial: [0, 0]\n", "bad.yaml"))
     with pytest.raises(dc.ScenarioError, match="controller: kp"):
-        build_diagram(parse_scenario("robot: bmarm\ncontroller: {kp: [1, 2]}\n", "bad.yaml"))
+        build_closed_loop(parse_scenario("robot: bmarm\ncontroller: {kp: [1, 2]}\n", "bad.yaml"))
     with pytest.raises(dc.ModelError, match="no bundled robot"):
-        build_diagram(parse_scenario("robot: bmarmm\n", "bad.yaml"))
+        build_closed_loop(parse_scenario("robot: bmarmm\n", "bad.yaml"))
     with pytest.raises(dc.ScenarioError, match="trajectory"):
-        build_diagram(parse_scenario("robot: bmarm\ntrajectory: {shape: rectangular}\n", "bad.yaml"))
+        build_closed_loop(parse_scenario("robot: bmarm\ntrajectory: {shape: rectangular}\n", "bad.yaml"))
 
 
 def test_missing_scenario_file_lists_the_shipped_ones():

@@ -127,8 +127,8 @@ def test_discrete_plant_holds_statics_too(robots):
 
 
 def test_both_force_modes_give_the_same_closed_loop_run():
-    from drake_cable.diagram import build_diagram
-    from drake_cable.runner import simulate
+    from drake_cable.closed_loop import build_closed_loop
+    from drake_cable.run_loop import simulate
     from drake_cable.scenario import load_scenario
 
     traces = {}
@@ -136,7 +136,7 @@ def test_both_force_modes_give_the_same_closed_loop_run():
         scenario = load_scenario("fastkit_helix")  # hybrid, branching tree, moving platform
         scenario.duration = 0.5
         scenario.simulation.force_mode = mode
-        traces[mode] = simulate(build_diagram(scenario)).trace
+        traces[mode] = simulate(build_closed_loop(scenario)).trace
     assert np.abs(traces["generalized"]["x"] - traces["generalized"]["x"][0]).max() > 1e-3  # it moved
     np.testing.assert_allclose(traces["generalized"]["q"], traces["spatial"]["q"], atol=1e-9)
     np.testing.assert_allclose(traces["generalized"]["a"], traces["spatial"]["a"], atol=1e-6)

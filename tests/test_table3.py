@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_cable.control.reactive import DIAG
+from drake_cable.control.diagnostics import ControllerDiagnostics
 from drake_cable.runner import run_scenario
 
 
@@ -20,7 +20,7 @@ def runs():
 
 
 def K(run):
-    return run.trace["diagnostics"][:, DIAG["manipulability"]]
+    return ControllerDiagnostics(run.trace["diagnostics"].T).manipulability
 
 
 def test_row1_bmarm_star_succeeds(runs):
@@ -43,7 +43,7 @@ def test_rows2_and_3_twisted_start_and_manipulability_avoidance(runs):
 def test_row4_spiderarm_rose_keeps_clear_of_the_cables(runs):
     run = runs["spiderarm_rose"]
     assert run.success, run.summary["failure_reason"]
-    delta = run.trace["diagnostics"][:, DIAG["delta_min"]]
+    delta = ControllerDiagnostics(run.trace["diagnostics"].T).delta_min
     assert np.all(delta > 0.1)
     f = run.trace["a"][:, :8]
     assert f.min() >= 1.0 - 1e-9 and f.max() <= 500.0 + 1e-9

@@ -8,6 +8,7 @@ from pydrake.math import RollPitchYaw
 
 from drake_cable import trajectories as tr
 from drake_cable.errors import TrajectoryError
+from drake_cable.systems.reference_source import TrajectorySource
 from drake_cable.trajectories import (
     CylinderSineWave,
     Hold,
@@ -18,7 +19,6 @@ from drake_cable.trajectories import (
     Rose,
     SphericalHelix,
     Toroidal,
-    TrajectorySource,
     parse_plane,
     quintic_time_scaling,
     rectangular_trajectory,

@@ -17,18 +17,30 @@ only difference is the 1/n: the −q̇/T_s damping inside q̈_a is n times weake
 triggers and hard rows stay as above (CASPR switches its terms on and off by binary triggers).
 
 The functions are plain objects evaluated on a :class:`~drake_cable.model.robot.TickTerms`,
-free of the systems framework.
+free of the systems framework. Each returns an :class:`AvoidanceResult` that carries everything
+the tick needs from it, in the same form for every function (pink's tasks and limits): its
+avoiding acceleration and weight, its hard row (:meth:`AvoidanceResult.hard_row`) and the
+diagnostics entries it reports; the assembler (:class:`~drake_cable.control.reactive.ReactiveLaw`)
+stacks them without knowing which function is which.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-#: The avoiding-acceleration and combination forms (see the module docstring).
-AVOIDANCE_FORMS = ("paper", "caspr")
+from drake_cable.config.controller import AVOIDANCE_FORMS
+
+__all__ = [
+    "AVOIDANCE_FORMS",
+    "AvoidanceResult",
+    "avoiding_acceleration",
+    "combine",
+    "hard_row_active",
+    "sigmoid_weight",
+]
 
 
 @dataclass
@@ -42,7 +54,9 @@ class AvoidanceResult:
         qdd: (n,) the avoiding acceleration q̈_a = (k₁∇hᵀ − q̇)/T_s.
         hard_active: whether the hard row ∇h(q̇ + T_s q̈) ≥ ε is imposed this tick.
         epsilon: ε of the hard row (minimum rate of increase of h).
-        detail: function-specific extras for diagnostics (e.g. the closest pair).
+        diagnostics: the entries of the controller's diagnostics vector this function reports
+            (field name → value, see :mod:`drake_cable.control.diagnostics`).
+        detail: function-specific extras (e.g. the closest pair).
     """
 
     name: str
@@ -53,6 +67,14 @@ class AvoidanceResult:
     hard_active: bool
     epsilon: float
     detail: dict
+    diagnostics: dict = field(default_factory=dict)
+
+    def hard_row(self, period: float, v: np.ndarray) -> tuple[np.ndarray, float] | None:
+        """The hard row ∇h (q̇ + T_s q̈) ≥ ε as (row, lower) in T_s ∇h q̈ ≥ ε − ∇h q̇, or None
+        when it is not imposed this tick (or ∇h vanishes)."""
+        if not (self.hard_active and np.any(self.gradient)):
+            return None
+        return period * self.gradient, self.epsilon - self.gradient @ v
 
 
 def sigmoid_weight(h: float, buffer: float, lambda_w: float) -> float:

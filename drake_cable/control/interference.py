@@ -17,10 +17,9 @@ and q (second segment, at t) and n̂ = (p − q)/δ, ∇δ = n̂ᵀ(J_p − J_q)
 The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 """
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
+from drake_cable.config.controller import InterferenceSettings
 from drake_cable.control.avoidance import (
     AvoidanceResult,
     avoiding_acceleration,
@@ -28,34 +27,6 @@ from drake_cable.control.avoidance import (
     sigmoid_weight,
 )
 from drake_cable.control.segments import segment_distances
-
-
-@dataclass
-class InterferenceSettings:
-    """Settings of the interference avoidance (TCST 2023: buffer 0.2 m and hard limit 0.1 m for
-    SpiderArm; λ_w, k₁, the hard band and ε are not given, ours are documented in docs/).
-
-    Attributes:
-        enabled: include the term.
-        cable_bodies: bodies whose segments are checked against every cable segment.
-        body_pairs: [body_a, body_b] pairs whose segments are checked against each other.
-        buffer: ε_buf of the sigmoid weight [m].
-        lambda_w: λ_w of the sigmoid weight [1/m].
-        k1: gain of q̈_a = (k₁∇δ − q̇)/T_s [1/s].
-        hard_limit: δ below which the run is stopped (the paper's hard limit) [m].
-        hard_band: the hard row ∇δ(q̇ + T_s q̈) ≥ ε is imposed while δ_min ≤ hard_limit + hard_band [m].
-        epsilon: ε of the hard row [m/s].
-    """
-
-    enabled: bool = False
-    cable_bodies: list[str] = field(default_factory=list)
-    body_pairs: list[list[str]] = field(default_factory=list)
-    buffer: float = 0.2
-    lambda_w: float = 200.0
-    k1: float = 1.0
-    hard_limit: float = 0.1
-    hard_band: float = 0.02
-    epsilon: float = 0.0
 
 
 class InterferenceAvoidance:
@@ -162,5 +133,6 @@ class InterferenceAvoidance:
             qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period, self.form),
             hard_active=hard,
             epsilon=st.epsilon,
+            diagnostics={"delta_min": h, "interference_weight": weight},
             detail={"pair": i, "distances": dist},
         )

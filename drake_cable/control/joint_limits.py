@@ -10,41 +10,15 @@ limit) for the worst coordinate j. Its weight is the sigmoid w = 1/(1 + exp(λ (
 so the term fades in as a joint comes within ``buffer`` of a limit.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from drake_cable.config.controller import JointLimitSettings
 from drake_cable.control.avoidance import (
     AvoidanceResult,
     avoiding_acceleration,
     hard_row_active,
     sigmoid_weight,
 )
-
-
-@dataclass
-class JointLimitSettings:
-    """Settings of the joint-limit avoidance (values the paper leaves open are ours).
-
-    Attributes:
-        enabled: include the term.
-        coordinates: model-order coordinate indices to guard (default: all with finite limits).
-        buffer: margin at which the weight reaches ½ [rad or m].
-        lambda_w: steepness of the weight [1/rad or 1/m].
-        k1: gain of q̈_a = (k₁∇h − q̇)/T_s [1/s].
-        hard_limit: margin of the hard row (0 = at the limit), or None for no hard row.
-        hard_band: the hard row is imposed while h ≤ hard_limit + hard_band.
-        epsilon: ε, minimum rate of increase of the margin imposed by the hard row.
-    """
-
-    enabled: bool = False
-    coordinates: list[int] | None = None
-    buffer: float = 0.1
-    lambda_w: float = 100.0
-    k1: float = 1.0
-    hard_limit: float | None = 0.0
-    hard_band: float = 0.02
-    epsilon: float = 0.0
 
 
 class JointLimitAvoidance:
@@ -91,5 +65,6 @@ class JointLimitAvoidance:
             qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period, self.form),
             hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
             epsilon=s.epsilon,
+            diagnostics={"joint_limit_margin": h},
             detail={"coordinate": j},
         )

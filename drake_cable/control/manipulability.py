@@ -18,31 +18,12 @@ it against central differences of K.
 """
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
+from drake_cable.config.controller import ManipulabilitySettings
 from drake_cable.control.avoidance import AvoidanceResult, avoiding_acceleration, hard_row_active
-
-
-@dataclass
-class ManipulabilitySettings:
-    """Settings of the manipulability avoidance (values the paper leaves open are ours).
-
-    Attributes:
-        enabled: include the term.
-        k1: gain k₁ of q̈_a = (k₁∇K − q̇)/T_s [rad/s per unit ∇K].
-        hard_limit: K_min of the hard row, or None for no hard row (CASPR: none).
-        hard_band: Δh: the row is imposed while K ≤ K_min + Δh.
-        epsilon: ε, the minimum rate of increase of K imposed by the hard row [1/s].
-    """
-
-    enabled: bool = True
-    k1: float = 1.0
-    hard_limit: float | None = None
-    hard_band: float = 0.0
-    epsilon: float = 0.0
 
 
 @njit(cache=True)
@@ -163,5 +144,6 @@ class ManipulabilityAvoidance:
             qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period, self.form),
             hard_active=hard,
             epsilon=s.epsilon,
+            diagnostics={"manipulability": K},
             detail={},
         )

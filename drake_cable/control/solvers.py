@@ -17,10 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_cable.config.controller import SOLVERS
+from drake_cable.control.diagnostics import FAILED, INFEASIBLE, OK
 from drake_cable.control.qp import ReactiveQP
 
-OK, INFEASIBLE, FAILED = 0, 1, 2
-STATUS_NAMES = {OK: "ok", INFEASIBLE: "infeasible", FAILED: "solver failure"}
 _BIG = 1e30  # daqp's infinity
 
 
@@ -162,9 +162,6 @@ class ProxsuiteBackend:
             0,
             -1,
         )
-
-
-SOLVERS = ("daqp", "clarabel", "osqp", "proxsuite")
 
 
 def make_backend(name: str):

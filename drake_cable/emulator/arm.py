@@ -53,9 +53,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from drake_cable.config.hardware import EmulatorConfig
 from drake_cable.emulator.physics import ArmPhysics
 from drake_cable.emulator.status_frame import encode_status_frame, status_frame_size
-from drake_cable.hardware.config import EmulatorConfig
 from drake_cable.hardware.messages import FAULT_TENSION_LIMIT, ArmStatus, CableCommand, status_to_lcm
 from drake_cable.hardware.serial_framing import encode_frame
 from drake_cable.hardware.transport import SerialTransport

@@ -181,7 +181,7 @@ class ArmPhysics:
     Args:
         robot: the arm's own :class:`~drake_cable.model.robot.CableRobot` (not shared with a
             controller in another thread: a robot holds a private context).
-        config: an :class:`~drake_cable.hardware_config.EmulatorConfig` (step, winch lag, cable
+        config: an :class:`~drake_cable.config.hardware.EmulatorConfig` (step, winch lag, cable
             stiffness and damping, tension limit, joint friction).
         q_initial: (n,) start configuration; the arm starts at rest.
         command: (2m + p,) the initial [l_cmd; f_ff; τ].

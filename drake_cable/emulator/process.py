@@ -19,7 +19,7 @@ arm's clock (:mod:`drake_cable.emulator.lockstep`). The child
   rate and its wake-up lateness) to the parent when it stops.
 
 Parent and child talk over a socket pair (``multiprocessing.connection`` messages): the parent
-sends ``("start", scenario, lockstep, cpu)``; the child answers ``("ready", device, pid, policy,
+sends ``("start", scenario YAML, lockstep, cpu)``; the child answers ``("ready", device, pid, policy,
 note)`` or ``("error", text)``, later ``("stats", dict)``; ``("stop",)`` or a closed socket stops it.
 """
 
@@ -30,6 +30,7 @@ import signal
 import socket
 import subprocess
 import sys
+from pathlib import Path
 from multiprocessing.connection import Connection
 
 from drake_cable.emulator.arm import ArmEmulator
@@ -37,9 +38,12 @@ from drake_cable.emulator.lockstep import ConnectionArmClock, serve_clock
 from drake_cable.errors import DrakeCableError
 from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
 from drake_cable.realtime import available_cpus, elevate, pin_to_cpu
+from drake_cable.scenario import scenario_from_yaml, scenario_to_yaml
 
 __all__ = ["EmulatorProcess", "EmulatorStartError", "child_main"]
 
+#: The folder holding this ``drake_cable`` package.
+_PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
 #: [s] how long the parent waits for the child to be ready (a cold numba cache compiles kernels).
 START_TIMEOUT = 300.0
 #: [s] how long the parent waits for the child's counters when it stops.
@@ -57,8 +61,9 @@ def child_main(control_fd: int, clock_fd: int | None) -> int:
     control = Connection(control_fd)
     clock = Connection(clock_fd) if clock_fd is not None else None
     try:
-        kind, scenario, lockstep, cpu = control.recv()
-    except (EOFError, OSError, ValueError):
+        kind, scenario_yaml, lockstep, cpu = control.recv()
+        scenario = scenario_from_yaml(scenario_yaml)
+    except (EOFError, OSError, ValueError, RuntimeError):
         return 1
     priority = pin_to_cpu(cpu) if cpu is not None else None
     priority = elevate(priority)
@@ -128,6 +133,7 @@ class EmulatorProcess:
                 stdin=subprocess.PIPE,  # the lifeline: never written, closed when this process ends
                 pass_fds=fds,
                 close_fds=True,
+                cwd=_PACKAGE_ROOT,  # `-m` looks in the working folder first: find this very package
             )
         finally:
             for sock in (child_control, child_clock):
@@ -137,7 +143,9 @@ class EmulatorProcess:
         if clock is not None:
             self.clock = ConnectionArmClock(Connection(clock.detach()))
         try:
-            self._control.send(("start", self.scenario, self.lockstep, self.cpu))
+            self._control.send(
+                ("start", scenario_to_yaml(self._portable_scenario()), self.lockstep, self.cpu)
+            )
             if not self._control.poll(timeout):
                 raise EmulatorStartError(f"the emulated arm did not start within {timeout:g} s")
             message = self._control.recv()
@@ -155,6 +163,17 @@ class EmulatorProcess:
         _, self.device, self.pid, policy, note = message
         self.priority = policy + (f" ({note})" if note else "")
         return self
+
+    def _portable_scenario(self):
+        """The scenario with its robot file and source as absolute paths (the child runs in
+        another working folder)."""
+        s = self.scenario.replace()
+        robot = Path(s.robot_path())
+        if robot.suffix in (".yaml", ".yml") and robot.exists():
+            s.robot = str(robot.resolve())
+        if s.source:
+            s.source = str(Path(s.source).resolve())
+        return s
 
     @property
     def alive(self) -> bool:

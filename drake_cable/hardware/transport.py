@@ -28,6 +28,7 @@ import termios
 import time
 import tty
 
+from drake_cable.config.hardware import DEFAULT_BAUDRATE, DEFAULT_COMMAND_CHANNEL, DEFAULT_STATUS_CHANNEL
 from drake_cable.hardware.lcmtypes.drake_cable_lcm import arm_status_t, cable_command_t
 from drake_cable.hardware.messages import (
     ArmStatus,
@@ -52,9 +53,6 @@ __all__ = [
     "open_serial_transport",
 ]
 
-DEFAULT_COMMAND_CHANNEL = "DRAKE_CABLE_COMMAND"
-DEFAULT_STATUS_CHANNEL = "DRAKE_CABLE_STATUS"
-DEFAULT_BAUDRATE = 1_000_000
 ROLES = ("controller", "arm")
 
 

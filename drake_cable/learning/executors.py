@@ -1,5 +1,7 @@
 """Executors run the rollouts of one ILC iteration: in-process (default), a local process
 pool, or Dask distributed (optional, ``pip install drake-cable[dask]``), locally or on a cluster.
+Workers get the scenario as YAML text and return :class:`~drake_cable.learning.records.RolloutRecord`
+objects (plain data).
 
 Every executor returns the records in the order of the θs it was given, and each rollout is a
 deterministic function of θ (fresh reset, fixed seeds, deterministic QP solver), so the results
@@ -14,36 +16,31 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 
+from drake_cable.config.learning import EXECUTORS
+from drake_cable.learning.records import RolloutRecord
 from drake_cable.learning.rollout import RolloutWorker
+from drake_cable.scenario import scenario_to_yaml
 
-EXECUTORS = ("serial", "process", "dask")
+__all__ = ["EXECUTORS", "DaskExecutor", "ProcessExecutor", "SerialExecutor", "make_executor"]
 
 _WORKER: RolloutWorker | None = None
 _WORKER_ERROR: str | None = None
 
 
-def _init_process_worker(scenario) -> None:
+def _init_process_worker(scenario_yaml: str) -> None:
     # Never raise here: a pool whose initializer raises respawns workers forever. The error is
     # kept and every rollout of this worker then reports it as a failed rollout.
     global _WORKER, _WORKER_ERROR
     os.environ.setdefault("LCM_DEFAULT_URL", "memq://")
     try:
-        _WORKER = RolloutWorker(scenario)
+        _WORKER = RolloutWorker(scenario_yaml)
     except Exception as exc:  # noqa: BLE001
         _WORKER_ERROR = f"worker start-up failed: {type(exc).__name__}: {exc}"
 
 
-def _run_in_process_worker(theta) -> dict:
+def _run_in_process_worker(theta) -> RolloutRecord:
     if _WORKER is None:
-        return {
-            "theta": list(theta),
-            "success": False,
-            "failure_reason": _WORKER_ERROR,
-            "failure_time": None,
-            "parts": {"E": float("nan"), "C": float("nan"), "D": float("nan")},
-            "wall_time_s": 0.0,
-            "summary": {},
-        }
+        return RolloutRecord.failed(theta, _WORKER_ERROR or "worker start-up failed")
     return _WORKER.run(theta)
 
 
@@ -56,7 +53,7 @@ class SerialExecutor:
         self.worker = RolloutWorker(scenario)
         self.workers = 1
 
-    def map(self, thetas) -> list[dict]:
+    def map(self, thetas) -> list[RolloutRecord]:
         return [self.worker.run(t) for t in thetas]
 
     def close(self) -> None:
@@ -74,9 +71,11 @@ class ProcessExecutor:
             raise ValueError(f"workers must be >= 1, got {workers}")
         self.workers = workers
         ctx = mp.get_context("spawn")
-        self._pool = ctx.Pool(workers, initializer=_init_process_worker, initargs=(scenario,))
+        self._pool = ctx.Pool(
+            workers, initializer=_init_process_worker, initargs=(scenario_to_yaml(scenario),)
+        )
 
-    def map(self, thetas) -> list[dict]:
+    def map(self, thetas) -> list[RolloutRecord]:
         return self._pool.map(_run_in_process_worker, [list(map(float, t)) for t in thetas], chunksize=1)
 
     def close(self) -> None:
@@ -121,12 +120,13 @@ class DaskExecutor:
             self._client = Client(address)
         n_available = len(self._client.scheduler_info()["workers"])
         self.workers = max(1, min(workers, n_available))
+        text = scenario_to_yaml(scenario)
         futures = [
-            self._client.submit(RolloutWorker, scenario, actor=True, pure=False) for _ in range(self.workers)
+            self._client.submit(RolloutWorker, text, actor=True, pure=False) for _ in range(self.workers)
         ]
         self._actors = [f.result() for f in futures]
 
-    def map(self, thetas) -> list[dict]:
+    def map(self, thetas) -> list[RolloutRecord]:
         futures = [self._actors[i % self.workers].run(list(map(float, t))) for i, t in enumerate(thetas)]
         return [f.result() for f in futures]
 

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-__all__ = ["Optimizer", "optimizer_from_state"]
+__all__ = ["Optimizer"]
 
 
 class Optimizer(abc.ABC):
@@ -165,21 +165,6 @@ class Optimizer(abc.ABC):
         best = state["best_theta"]
         self._best_theta = None if best is None else check_vector("state.best_theta", best, self.dimension)
         self._best_score = float(state["best_score"])
-
-
-def optimizer_from_state(state: dict) -> Optimizer:
-    """Rebuild a :class:`PatternSearch` or :class:`ParticleSwarm` from its ``state_dict()``.
-
-    Dispatches on ``state["kind"]`` (``"pattern_search"`` or ``"particle_swarm"``).
-    """
-    from drake_cable.learning.particle_swarm import ParticleSwarm
-    from drake_cable.learning.pattern_search import PatternSearch
-
-    kinds: dict[str, type[Optimizer]] = {cls.kind: cls for cls in (PatternSearch, ParticleSwarm)}
-    kind = state.get("kind") if isinstance(state, dict) else None
-    if kind not in kinds:
-        raise ValueError(f"state.kind: expected one of {sorted(kinds)}, got {kind!r}")
-    return kinds[kind].from_state_dict(state)
 
 
 # --------------------------------------------------------------------------------- validation helpers

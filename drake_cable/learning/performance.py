@@ -22,8 +22,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drake_cable.config.learning import ILCSettings
+
+__all__ = ["PARTS", "Normalizer", "performance_parts", "phase_weights", "phases", "score"]
+
 PARTS = ("E", "C", "D")
-NORMALIZATIONS = ("baseline", "running_min", "separate")
 
 
 def performance_parts(trace: dict, m: int, p: int) -> dict[str, float]:
@@ -35,16 +38,6 @@ def performance_parts(trace: dict, m: int, p: int) -> dict[str, float]:
         "C": float(np.sqrt(np.sum(a[:, :m] ** 2))),
         "D": float(np.sqrt(np.sum(a[:, m:] ** 2))) if p else math.nan,
     }
-
-
-@dataclass
-class PerformanceSettings:
-    """Weights ρ_E, ρ_C, ρ_D (the paper: all 1) and the normalisation mode."""
-
-    rho_e: float = 1.0
-    rho_c: float = 1.0
-    rho_d: float = 1.0
-    normalization: str = "baseline"
 
 
 @dataclass
@@ -92,3 +85,20 @@ def score(
         denom = 1.0 if normalizer is None else normalizer.values.get(k, 1.0)
         total += w * value / (denom if denom > 0 else 1.0)
     return total
+
+
+def phases(settings: ILCSettings, parts: tuple[str, ...]) -> list[str]:
+    """The learning's phases: ``main``, preceded by one preliminary run per part (``pre_E``, …)
+    with normalisation ``separate``."""
+    if settings.performance.normalization == "separate":
+        return [f"pre_{p}" for p in parts] + ["main"]
+    return ["main"]
+
+
+def phase_weights(settings: ILCSettings, parts: tuple[str, ...], phase: str) -> dict[str, float]:
+    """The weights ρ of P in ``phase``: the part alone in a preliminary run, else ρ_E, ρ_C, ρ_D."""
+    if phase.startswith("pre_"):
+        return {phase[4:]: 1.0}
+    perf = settings.performance
+    rho = {"E": perf.rho_e, "C": perf.rho_c, "D": perf.rho_d}
+    return {p: rho[p] for p in parts}

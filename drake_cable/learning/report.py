@@ -9,8 +9,18 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_cable.control.reactive import DIAG
+from drake_cable.control.diagnostics import ControllerDiagnostics
+from drake_cable.learning.checkpoint import Checkpoint
+from drake_cable.learning.performance import Normalizer, phase_weights, score
+from drake_cable.learning.records import RolloutRecord
+from drake_cable.learning.rollout import RolloutWorker
+from drake_cable.outputs import write_run
+from drake_cable.plotting import new_figure, save_figure
+from drake_cable.run_loop import RunResult
+from drake_cable.scenario import scenario_to_dict
 from drake_cable.serialization import json_safe, write_json
+
+__all__ = ["history_csv", "write_outputs"]
 
 _HEADER = [
     "phase",
@@ -26,22 +36,22 @@ _HEADER = [
 ]
 
 
-def history_csv(records: list[dict], n: int) -> str:
+def history_csv(records: list[RolloutRecord], n: int) -> str:
     """One row per rollout: phase, iteration, index, P and its parts, success, θ components."""
     theta_cols = [f"theta_{i}" for i in range(n + 2)]
     lines = [",".join(_HEADER + theta_cols)]
     for r in records:
-        reason = (r.get("failure_reason") or "").replace(",", ";").replace("\n", " ")
+        reason = (r.failure_reason or "").replace(",", ";").replace("\n", " ")
         row = [
-            r["phase"],
-            str(r["iteration"]),
-            str(r["index"]),
-            repr(float(r["P"])),
-            *(repr(float(r["parts"][k])) for k in ("E", "C", "D")),
-            str(bool(r["success"])).lower(),
+            r.phase,
+            str(r.iteration),
+            str(r.index),
+            repr(float(r.P)),
+            *(repr(float(r.parts[k])) for k in ("E", "C", "D")),
+            str(bool(r.success)).lower(),
             f'"{reason}"' if reason else "",
-            f"{r['wall_time_s']:.4f}",
-            *(repr(float(x)) for x in r["theta"]),
+            f"{r.wall_time_s:.4f}",
+            *(repr(float(x)) for x in r.theta),
         ]
         lines.append(",".join(row))
     return "\n".join(lines) + "\n"
@@ -52,32 +62,25 @@ def _finite(x):
 
 
 def write_outputs(
-    out: Path, scenario, state: dict, theta0: np.ndarray, settings, executor: str, workers: int
+    out: Path, scenario, state: Checkpoint, theta0: np.ndarray, settings, executor: str, workers: int
 ) -> dict:
     """Replay θ₀ and the best θ with traces, then write ilc.json, traces and plots."""
-    from drake_cable.learning.performance import Normalizer, score
-    from drake_cable.learning.rollout import RolloutWorker
-    from drake_cable.runner import RunResult, write_run
-    from drake_cable.scenario import scenario_to_dict
-
-    main = [r for r in state["records"] if r["phase"] == "main"]
-    best = min(main, key=lambda r: (r["P"], len(main)), default=None)
-    best_theta = np.asarray(best["theta"]) if best is not None and math.isfinite(best["P"]) else theta0
+    main = [r for r in state.records if r.phase == "main"]
+    best = min(main, key=lambda r: (r.P, len(main)), default=None)
+    best_theta = np.asarray(best.theta) if best is not None and math.isfinite(best.P) else theta0
     worker = RolloutWorker(scenario)
     replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
     robot = worker.robot
     for name, rec in replays.items():
-        write_run(RunResult(rec["full_summary"], rec["trace"]), out / f"rollout_{name}", scenario, robot)
-    normalizer = Normalizer.from_state_dict(state["normalizer"])
+        write_run(RunResult(rec.full_summary, rec.trace), out / f"rollout_{name}", scenario, robot)
+    normalizer = Normalizer.from_state_dict(state.normalizer)
     if settings.performance.normalization == "separate":
-        normalizer = Normalizer("separate", normalizer.parts, dict(state["pre_minima"]))
-    from drake_cable.learning.ilc import _weights
-
-    weights = _weights(settings, normalizer.parts, "main")
-    P0 = score(replays["theta0"]["parts"], replays["theta0"]["success"], weights, normalizer)
-    P_best = score(replays["best"]["parts"], replays["best"]["success"], weights, normalizer)
-    main_iters = [it for it in state["iterations"] if it["phase"] == "main"]
-    total = len(state["records"])
+        normalizer = Normalizer("separate", normalizer.parts, dict(state.pre_minima))
+    weights = phase_weights(settings, normalizer.parts, "main")
+    P0 = score(replays["theta0"].parts, replays["theta0"].success, weights, normalizer)
+    P_best = score(replays["best"].parts, replays["best"].success, weights, normalizer)
+    main_iters = [it for it in state.iterations if it["phase"] == "main"]
+    total = len(state.records)
     report = {
         "scenario": scenario.name,
         "settings": scenario_to_dict(scenario),
@@ -90,17 +93,17 @@ def write_outputs(
         "evaluations_per_iteration": [it["evaluations"] for it in main_iters],
         "theta_per_iteration": [it["best_theta"] for it in main_iters],
         "total_rollouts": total,
-        "failed_rollouts": sum(1 for r in state["records"] if not r["success"]),
-        "wall_time_s": state["wall_time_s"],
-        "rollouts_per_second": total / state["wall_time_s"] if state["wall_time_s"] > 0 else None,
+        "failed_rollouts": sum(1 for r in state.records if not r.success),
+        "wall_time_s": state.wall_time_s,
+        "rollouts_per_second": total / state.wall_time_s if state.wall_time_s > 0 else None,
         "executor": executor,
         "workers": workers,
         "normalization": normalizer.state_dict(),
-        "parts_theta0": replays["theta0"]["parts"],
-        "parts_best": replays["best"]["parts"],
-        "summary_theta0": replays["theta0"]["summary"] | {"success": replays["theta0"]["success"]},
-        "summary_best": replays["best"]["summary"] | {"success": replays["best"]["success"]},
-        "phases": state["phases"],
+        "parts_theta0": replays["theta0"].parts,
+        "parts_best": replays["best"].parts,
+        "summary_theta0": replays["theta0"].summary | {"success": replays["theta0"].success},
+        "summary_best": replays["best"].summary | {"success": replays["best"].success},
+        "phases": state.phases,
     }
     write_json(out / "ilc.json", report)
     report = json_safe(report)
@@ -111,13 +114,11 @@ def write_outputs(
     return report
 
 
-def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
-    from drake_cable.plotting import new_figure, save_figure
-
-    main = [r for r in state["records"] if r["phase"] == "main"]
+def plot_ilc(out: Path, state: Checkpoint, replays, robot, scenario, main_iters) -> None:
+    main = [r for r in state.records if r.phase == "main"]
     fig, ax = new_figure(figsize=(7, 3.5))
-    its = [r["iteration"] for r in main]
-    Ps = [r["P"] if math.isfinite(r["P"]) else np.nan for r in main]
+    its = [r.iteration for r in main]
+    Ps = [r.P if math.isfinite(r.P) else np.nan for r in main]
     ax.plot(its, Ps, ".", color="0.6", ms=3, label="rollouts")
     ax.plot([it["iteration"] for it in main_iters], [it["best_P"] for it in main_iters], "o-", label="best P")
     ax.set_xlabel("ILC iteration")
@@ -142,15 +143,15 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
     rows = 2 if interference else 1
     fig, axes = new_figure(rows, 1, figsize=(7, 3 * rows), squeeze=False)
     for name, style in (("theta0", "--"), ("best", "-")):
-        tr = replays[name]["trace"]
-        e = tr["e"][:, :3] if robot.r == 6 else tr["e"]
+        tr = replays[name].trace
+        e = tr["e"][:, robot.operational_space.position_rows]
         axes[0, 0].plot(
             tr["t"], np.linalg.norm(e, axis=1) * 1e3, style, label="θ₀" if name == "theta0" else "θ*"
         )
         if interference:
             axes[1, 0].plot(
                 tr["t"],
-                tr["diagnostics"][:, DIAG["delta_min"]],
+                ControllerDiagnostics(tr["diagnostics"].T).delta_min,
                 style,
                 label="θ₀" if name == "theta0" else "θ*",
             )
@@ -168,7 +169,7 @@ def plot_ilc(out: Path, state, replays, robot, scenario, main_iters) -> None:
 
     fig, ax = new_figure(figsize=(7, 3.5))
     for name, style in (("theta0", "--"), ("best", "-")):
-        tr = replays[name]["trace"]
+        tr = replays[name].trace
         ax.plot(
             tr["t"],
             np.linalg.norm(tr["a"][:, : robot.m], axis=1),

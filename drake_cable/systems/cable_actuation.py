@@ -31,10 +31,11 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_cable.config.checks import one_of
+from drake_cable.config.simulation import FORCE_MODES
 from drake_cable.model.cables import cable_generalized_forces_at, cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
-FORCE_MODES = ("spatial", "generalized")
 _ZERO3 = np.zeros(3)
 
 
@@ -66,8 +67,9 @@ class CableActuation(LeafSystem):
 
     def __init__(self, robot: CableRobot, force_mode: str = "generalized"):
         super().__init__()
-        if force_mode not in FORCE_MODES:
-            raise ValueError(f"force_mode must be one of {FORCE_MODES}, got {force_mode!r}")
+        reason = one_of(force_mode, FORCE_MODES, "force mode")
+        if reason:
+            raise ValueError(f"force_mode: {reason}")
         # The simulated plant is built from the robot's model, so its coordinates coincide with
         # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics
         # (its kinematic tree and cable tables, model order).

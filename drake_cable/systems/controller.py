@@ -9,7 +9,7 @@ Inputs:
     ``reference``: [x_d; ẋ_d; ẍ_d] (3r), see :mod:`drake_cable.trajectories`.
 Outputs:
     ``actuation``: a = [f; τ] (m+p), model order, held between ticks.
-    ``diagnostics``: the vector named by :data:`~drake_cable.control.reactive.DIAGNOSTICS`.
+    ``diagnostics``: the vector named by :data:`~drake_cable.control.diagnostics.ControllerDiagnostics`.
 Parameters (in the Context, so one diagram serves many runs):
     θ = [d_1..d_n, ln α, ln β] (numeric parameter 0); β = 0 is θ[n+1] = −∞.
 
@@ -24,7 +24,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_cable.control.reactive import DIAGNOSTICS, OK, ControllerSettings, ReactiveLaw
+from drake_cable.config.controller import ControllerSettings
+from drake_cable.control.diagnostics import DIAGNOSTIC_FIELDS, OK
+from drake_cable.control.reactive import ReactiveLaw
 
 
 class ReactiveController(LeafSystem):
@@ -52,7 +54,7 @@ class ReactiveController(LeafSystem):
         self._reference = self.DeclareVectorInputPort("reference", 3 * robot.r)
         self._theta_index = self.DeclareNumericParameter(BasicVector(theta))
         self._a = self.DeclareDiscreteState(np.asarray(initial_actuation, dtype=float))
-        self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
+        self._diag = self.DeclareDiscreteState(len(DIAGNOSTIC_FIELDS))
         self.DeclareStateOutputPort("actuation", self._a)
         self.DeclareStateOutputPort("diagnostics", self._diag)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)

@@ -35,7 +35,7 @@ q by construction (integrating q̇ over the samples reproduces q), treats the ca
 encoder coordinates alike, and costs nothing. The first-order filter trades the σ/Δt noise
 of a plain difference for a lag τ.
 
-If FK does not converge the output still carries the best estimate and diagnostics[2] = 0;
+If FK does not converge the output still carries the best estimate and ``converged`` = 0;
 the run loop decides what to do with that. Non-finite coordinates (e.g. from NaN encoder
 values) hold their previous estimate, so the stored state never becomes NaN. The estimator never raises for numerical trouble.
 
@@ -49,13 +49,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from drake_cable.model.forward_kinematics import ForwardKinematics
 from drake_cable.model.robot import CableRobot
 
-DIAGNOSTICS = ("residual", "iterations", "converged")
+__all__ = ["ESTIMATOR_FIELDS", "EstimatorDiagnostics", "ForwardKinematicsEstimator"]
+
+#: Names of the entries of the ``diagnostics`` output, in order.
+ESTIMATOR_FIELDS = ("residual", "iterations", "converged")
+#: A named view of the ``diagnostics`` output (and of a trace's ``estimator`` columns, transposed).
+EstimatorDiagnostics = namedview("EstimatorDiagnostics", ESTIMATOR_FIELDS)
 
 
 @dataclass
@@ -107,7 +113,9 @@ class ForwardKinematicsEstimator(LeafSystem):
         self._cache = self.DeclareCacheEntry(
             "forward kinematics estimate",
             ValueProducer(
-                allocate=lambda: AbstractValue.Make(_Estimate(np.zeros(2 * n), np.zeros(len(DIAGNOSTICS)))),
+                allocate=lambda: AbstractValue.Make(
+                    _Estimate(np.zeros(2 * n), np.zeros(len(ESTIMATOR_FIELDS)))
+                ),
                 calc=self._calc_estimate,
             ),
             prerequisites,
@@ -117,7 +125,10 @@ class ForwardKinematicsEstimator(LeafSystem):
             "state_estimate", BasicVector(2 * n), self._calc_state, prerequisites_of_calc=ticket
         )
         self.DeclareVectorOutputPort(
-            "diagnostics", BasicVector(len(DIAGNOSTICS)), self._calc_diagnostics, prerequisites_of_calc=ticket
+            "diagnostics",
+            BasicVector(len(ESTIMATOR_FIELDS)),
+            self._calc_diagnostics,
+            prerequisites_of_calc=ticket,
         )
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
         #: FK solves performed (for tests and benchmarks)

@@ -12,7 +12,7 @@ Outputs:
     ``lengths``: (m,) measured cable lengths [m] (winch encoders).
     ``encoders``: the estimator's known coordinates (the directly actuated joints) [rad or m].
     ``tensions``: (m,) load-cell tensions [N]; NaN when the arm has no load cells.
-    ``status``: the vector named by :data:`HARDWARE_STATUS`.
+    ``status``: the vector named by :data:`HardwareStatus`.
     ``commanded_lengths``: (m,) the last length command sent [m].
 
 Event timing, per control period T with ticks t_k = kT (distinct times, so no event reads another's
@@ -50,21 +50,21 @@ and a run gives the same numbers on any machine.
 
 from __future__ import annotations
 
-import collections
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_cable.control.length_command import length_command
 from drake_cable.hardware.link_reader import LinkReader, transport_fileno, wait_readable
 from drake_cable.hardware.messages import ArmStatus, CableCommand
+from drake_cable.systems.hardware_timing import HardwareTiming
 
-__all__ = ["HARDWARE_STATUS", "HW_STATUS", "HardwareInterface", "HardwareTiming"]
+__all__ = ["HARDWARE_STATUS_FIELDS", "HardwareInterface", "HardwareStatus"]
 
 #: Names of the entries of the ``status`` output, in order.
-HARDWARE_STATUS = (
+HARDWARE_STATUS_FIELDS = (
     "watchdog",  # 1 once the watchdog tripped (latched), else 0
     "connected",  # 1 once a first valid status arrived
     "frames_rejected",  # corrupted or invalid frames/messages dropped by the transport
@@ -79,64 +79,13 @@ HARDWARE_STATUS = (
     "hold_commands",  # hold commands sent
     "measurement_age",  # s, age of the newest status at the coming tick (estimated; NaN before one)
 )
-HW_STATUS = {name: i for i, name in enumerate(HARDWARE_STATUS)}
+#: A named view of the ``status`` output (and of a trace's ``hardware_status`` columns, transposed).
+HardwareStatus = namedview("HardwareStatus", HARDWARE_STATUS_FIELDS)
 
 _NO_OFFSET = 1e300  # clock offset before the first status
 #: [s] lock-step: longest wait for the arm's status once the clock has answered (it is in the
 #: link's buffers by then; this only bounds a broken link).
 _LOCKSTEP_READ_TIMEOUT = 30.0
-
-
-@dataclass
-class HardwareTiming:
-    """Timing records of one run [s]: wall clock (``time.perf_counter()``) in real time, the
-    diagram's time in lock-step.
-
-    Attributes:
-        send_times: time of every command sent (just before ``send()``), in order.
-        send_done: time each ``send()`` returned.
-        command_compute: wall time spent computing each command (forward dynamics, limits,
-            message), from the start of the send event to the ``send()`` call.
-        tick_starts: the diagram time of each command's tick t_k = (its send time − send_delay).
-        latencies: per acknowledged command, send → arrival of the first status whose
-            ``command_seq`` is at least that command's seq.
-        anchor: the wall time at which the diagram's time 0 was (set by the run loop), or None.
-    """
-
-    send_times: list = field(default_factory=list)
-    send_done: list = field(default_factory=list)
-    command_compute: list = field(default_factory=list)
-    tick_starts: list = field(default_factory=list)
-    latencies: list = field(default_factory=list)
-    unacknowledged: collections.deque = field(default_factory=collections.deque)
-    anchor: float | None = None
-
-    def clear(self) -> None:
-        for records in (self.send_times, self.send_done, self.command_compute, self.tick_starts):
-            records.clear()
-        self.latencies.clear()
-        self.unacknowledged.clear()
-        self.anchor = None
-
-    def acknowledge(self, command_seq: int, arrival: float) -> None:
-        pending = self.unacknowledged
-        while pending and pending[0][0] <= command_seq:
-            self.latencies.append(arrival - pending.popleft()[1])
-
-    def period_jitter(self, period: float) -> np.ndarray:
-        """|actual interval between consecutive sends − period| [s]."""
-        if len(self.send_times) < 2:
-            return np.zeros(0)
-        return np.abs(np.diff(np.asarray(self.send_times)) - period)
-
-    def deadline_overruns(self, period: float) -> np.ndarray:
-        """Per command: how far its ``send()`` ended after its tick's period ended [s] (positive:
-        a deadline miss), against :attr:`anchor`; empty without an anchor."""
-        if self.anchor is None or not self.send_done:
-            return np.zeros(0)
-        k = min(len(self.send_done), len(self.tick_starts))
-        ends = self.anchor + np.asarray(self.tick_starts[:k]) + period
-        return np.asarray(self.send_done[:k]) - ends
 
 
 class HardwareInterface(LeafSystem):
@@ -146,7 +95,7 @@ class HardwareInterface(LeafSystem):
         robot: the controller's robot model (forward dynamics and cable lengths).
         transport: the controller side of the link (``role="controller"``).
         period: control period T [s].
-        config: the scenario's :class:`~drake_cable.hardware.config.HardwareConfig`.
+        config: the scenario's :class:`~drake_cable.config.hardware.HardwareConfig`.
         q_initial: (n,) the configuration assumed before the first status (model order).
         known: model indices of the estimator's known coordinates, which the arm reports as joint
             encoders (must be directly actuated coordinates); default ``robot.actuated_coordinates``.
@@ -203,11 +152,10 @@ class HardwareInterface(LeafSystem):
         self._actuation = self.DeclareVectorInputPort("actuation", m + p)
         self._state = self.DeclareVectorInputPort("state_estimate", 2 * n)
         self._meas = self.DeclareDiscreteState(np.concatenate([l0, q0[self.known], np.full(m, np.nan)]))
-        status0 = np.zeros(len(HARDWARE_STATUS))
-        for name in ("command_seq", "acknowledged_seq", "status_seq"):
-            status0[HW_STATUS[name]] = -1.0
-        status0[HW_STATUS["measurement_age"]] = np.nan
-        self._status = self.DeclareDiscreteState(status0)
+        status0 = HardwareStatus(np.zeros(len(HARDWARE_STATUS_FIELDS)))
+        status0.command_seq = status0.acknowledged_seq = status0.status_seq = -1.0
+        status0.measurement_age = np.nan
+        self._status = self.DeclareDiscreteState(status0[:])
         self._cmd = self.DeclareDiscreteState(l0.copy())
         # [arm clock − wall clock offset estimate [s], from the least-delayed status]
         self._clock_offset = self.DeclareDiscreteState(np.array([_NO_OFFSET]))
@@ -275,8 +223,8 @@ class HardwareInterface(LeafSystem):
         output.SetFromVector(context.get_discrete_state(self._meas).get_value()[m + k :])
 
     def status(self, context) -> np.ndarray:
-        """The status vector (:data:`HARDWARE_STATUS`) in this system's ``context``."""
-        return context.get_discrete_state(self._status).get_value().copy()
+        """The status vector in this system's ``context``, a :data:`HardwareStatus` view of a copy."""
+        return HardwareStatus(context.get_discrete_state(self._status).get_value().copy())
 
     # ------------------------------------------------------------------ link
 
@@ -334,11 +282,11 @@ class HardwareInterface(LeafSystem):
         """The newest valid status of ``arrivals`` (updating ``status`` counters and the clock
         ``offset`` estimate), or None; its age at the coming tick goes to ``measurement_age``."""
         newest = None
-        last_seq = status[HW_STATUS["status_seq"]]
+        last_seq = status.status_seq
         for arrival, msg in arrivals:
             problem = self._check_status(msg, last_seq)
             if problem is not None:
-                status[HW_STATUS["statuses_rejected"]] += 1
+                status.statuses_rejected += 1
                 if self.last_rejection is None:
                     self.last_rejection = problem
                 continue
@@ -348,7 +296,7 @@ class HardwareInterface(LeafSystem):
             offset[0] = min(offset[0], arrival - msg.utime * 1e-6)  # the least-delayed arrival
         if newest is not None and offset[0] < _NO_OFFSET:
             age = self._stamp() + self.config.receive_lead - (newest.utime * 1e-6 + offset[0])
-            status[HW_STATUS["measurement_age"]] = age
+            status.measurement_age = age
         return newest
 
     def _store(self, msg: ArmStatus, meas: np.ndarray, status: np.ndarray) -> None:
@@ -356,11 +304,11 @@ class HardwareInterface(LeafSystem):
         meas[:m] = msg.lengths
         meas[m : m + k] = msg.joint_positions[self._encoder_index]
         meas[m + k :] = msg.tensions if msg.tensions is not None else np.nan
-        status[HW_STATUS["status_seq"]] = msg.seq
-        status[HW_STATUS["acknowledged_seq"]] = msg.command_seq
-        status[HW_STATUS["arm_fault"]] = msg.fault
-        status[HW_STATUS["periods_since_status"]] = 0.0
-        status[HW_STATUS["connected"]] = 1.0
+        status.status_seq = msg.seq
+        status.acknowledged_seq = msg.command_seq
+        status.arm_fault = msg.fault
+        status.periods_since_status = 0.0
+        status.connected = 1.0
 
     def connect(self, context, timeout: float | None = None) -> bool:
         """Wait (≤ ``timeout`` s, default ``connect_timeout``) for the arm's first valid status
@@ -379,7 +327,7 @@ class HardwareInterface(LeafSystem):
         if not self.lockstep and (self._reader is None or not self._reader.alive):
             self._reader = LinkReader(self.transport)
         xd = context.get_mutable_discrete_state()
-        status = xd.get_vector(self._status).get_value().copy()
+        status = HardwareStatus(xd.get_vector(self._status).get_value().copy())
         meas = xd.get_vector(self._meas).get_value().copy()
         offset = np.array([_NO_OFFSET])
         if self.lockstep:
@@ -397,8 +345,8 @@ class HardwareInterface(LeafSystem):
             xd.get_mutable_vector(self._meas).SetFromVector(meas)
             xd.get_mutable_vector(self._cmd).SetFromVector(meas[: self._m])
         xd.get_mutable_vector(self._clock_offset).SetFromVector(offset)
-        status[HW_STATUS["frames_rejected"]] = self.transport.frames_rejected - self._rejected_base
-        xd.get_mutable_vector(self._status).SetFromVector(status)
+        status.frames_rejected = self.transport.frames_rejected - self._rejected_base
+        xd.get_mutable_vector(self._status).SetFromVector(status[:])
         return newest is not None
 
     def disconnect(self) -> None:
@@ -428,23 +376,23 @@ class HardwareInterface(LeafSystem):
         try:
             self.transport.send(cmd)
         except Exception as exc:  # noqa: BLE001 - recorded, the watchdog decides
-            status[HW_STATUS["link_errors"]] += 1
+            status.link_errors += 1
             self.link_error = f"send: {type(exc).__name__}: {exc}"
         if t_start is not None:
             self.timing.send_done.append(self.clock())
-        status[HW_STATUS["command_seq"]] = cmd.seq
+        status.command_seq = cmd.seq
         if cmd.hold:
-            status[HW_STATUS["hold_commands"]] += 1
+            status.hold_commands += 1
 
     def send_hold(self, context) -> None:
         """Send a hold command (the last commanded lengths, ``hold=True``) now, e.g. at the end of a
         run or on Ctrl-C; ``context`` is this system's (mutable) context. Not part of the loop's
         timing records. In lock-step the arm is then advanced one period, so that it applies it."""
         xd = context.get_mutable_discrete_state()
-        status = xd.get_vector(self._status).get_value().copy()
+        status = HardwareStatus(xd.get_vector(self._status).get_value().copy())
         cmd = self._hold_command(context, status)
         self._transmit(cmd, status, None)
-        xd.get_mutable_vector(self._status).SetFromVector(status)
+        xd.get_mutable_vector(self._status).SetFromVector(status[:])
         if self.lockstep:
             self.arm_clock.advance(max(context.get_time(), cmd.utime * 1e-6) + self.period, cmd.seq)
 
@@ -458,7 +406,7 @@ class HardwareInterface(LeafSystem):
         a = np.clip(np.nan_to_num(a, posinf=0.0, neginf=0.0), np.nan_to_num(a_min), np.nan_to_num(a_max))
         return CableCommand(
             utime=int(round(context.get_time() * 1e6)),
-            seq=int(status[HW_STATUS["command_seq"]]) + 1,
+            seq=int(status.command_seq) + 1,
             lengths=lengths,
             tensions=a[:m],
             efforts=a[m:],
@@ -469,21 +417,21 @@ class HardwareInterface(LeafSystem):
 
     def _receive(self, context, discrete_state) -> None:
         self._event_time = context.get_time()
-        status = discrete_state.get_vector(self._status).get_value().copy()
+        status = HardwareStatus(discrete_state.get_vector(self._status).get_value().copy())
         meas = discrete_state.get_vector(self._meas).get_value().copy()
         offset = discrete_state.get_vector(self._clock_offset).get_value().copy()
-        arrivals = self._arrivals(self._event_time, int(status[HW_STATUS["command_seq"]]))
+        arrivals = self._arrivals(self._event_time, int(status.command_seq))
         newest = self._accept(arrivals, status, offset)
         if newest is not None:
             self._store(newest, meas, status)
             discrete_state.get_mutable_vector(self._meas).SetFromVector(meas)
         else:
-            status[HW_STATUS["periods_since_status"]] += 1.0
+            status.periods_since_status += 1.0
         discrete_state.get_mutable_vector(self._clock_offset).SetFromVector(offset)
-        if status[HW_STATUS["periods_since_status"]] >= self.config.watchdog_periods:
-            status[HW_STATUS["watchdog"]] = 1.0
-        status[HW_STATUS["frames_rejected"]] = self.transport.frames_rejected - self._rejected_base
-        discrete_state.get_mutable_vector(self._status).SetFromVector(status)
+        if status.periods_since_status >= self.config.watchdog_periods:
+            status.watchdog = 1.0
+        status.frames_rejected = self.transport.frames_rejected - self._rejected_base
+        discrete_state.get_mutable_vector(self._status).SetFromVector(status[:])
 
     def _sample_state(self, context, discrete_state) -> None:
         discrete_state.get_mutable_vector(self._sample).SetFromVector(self._state.Eval(context))
@@ -491,8 +439,8 @@ class HardwareInterface(LeafSystem):
     def _send(self, context, discrete_state) -> None:
         t_start = time.perf_counter()
         self._event_time = context.get_time()
-        status = discrete_state.get_vector(self._status).get_value().copy()
-        if status[HW_STATUS["watchdog"]] >= 0.5:
+        status = HardwareStatus(discrete_state.get_vector(self._status).get_value().copy())
+        if status.watchdog >= 0.5:
             cmd = self._hold_command(context, status)
         else:
             n = self._n
@@ -512,7 +460,7 @@ class HardwareInterface(LeafSystem):
                 )
                 cmd = CableCommand(
                     utime=int(round(context.get_time() * 1e6)),
-                    seq=int(status[HW_STATUS["command_seq"]]) + 1,
+                    seq=int(status.command_seq) + 1,
                     lengths=command.lengths,
                     tensions=command.tensions,
                     efforts=command.efforts,
@@ -523,7 +471,7 @@ class HardwareInterface(LeafSystem):
                 cmd = self._hold_command(context, status)
             else:
                 if command.limited:
-                    status[HW_STATUS["commands_limited"]] += 1
+                    status.commands_limited += 1
                 discrete_state.get_mutable_vector(self._cmd).SetFromVector(cmd.lengths)
         self._transmit(cmd, status, t_start)
-        discrete_state.get_mutable_vector(self._status).SetFromVector(status)
+        discrete_state.get_mutable_vector(self._status).SetFromVector(status[:])

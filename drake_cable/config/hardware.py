@@ -2,9 +2,9 @@
 :class:`EmulatorConfig` (the emulated arm, ``hardware.emulator``).
 
 Both are plain dataclasses loaded by ``pydrake.common.yaml.yaml_load_typed`` (this module must
-therefore not use ``from __future__ import annotations``). :func:`hardware_problems` lists what is
-wrong with a configuration as ``(field, reason)`` pairs; ``check_scenario`` turns the first one into
-a :class:`~drake_cable.errors.ScenarioError` naming ``hardware.<field>``.
+therefore not use ``from __future__ import annotations``); the LCM link is Drake's own
+:class:`pydrake.lcm.DrakeLcmParams` (``hardware.lcm``). ``problems()`` lists what is wrong as
+``(field, reason)`` pairs; the scenario check prefixes them with ``hardware.``.
 
 Units SI: seconds, metres, newtons; rates in Hz.
 """
@@ -12,16 +12,28 @@ Units SI: seconds, metres, newtons; rates in Hz.
 import math
 from dataclasses import dataclass, field
 
-from drake_cable.hardware.transport import (
-    DEFAULT_BAUDRATE,
-    DEFAULT_COMMAND_CHANNEL,
-    DEFAULT_STATUS_CHANNEL,
-)
+from pydrake.lcm import DrakeLcmParams
 
-__all__ = ["TRANSPORTS", "EmulatorConfig", "HardwareConfig", "hardware_problems"]
+__all__ = [
+    "DEFAULT_BAUDRATE",
+    "DEFAULT_COMMAND_CHANNEL",
+    "DEFAULT_STATUS_CHANNEL",
+    "TRANSPORTS",
+    "EmulatorConfig",
+    "HardwareConfig",
+]
 
 #: Values of ``HardwareConfig.transport``.
 TRANSPORTS = ("lcm", "serial")
+DEFAULT_COMMAND_CHANNEL = "DRAKE_CABLE_COMMAND"
+DEFAULT_STATUS_CHANNEL = "DRAKE_CABLE_STATUS"
+DEFAULT_BAUDRATE = 1_000_000
+
+
+def _default_lcm() -> DrakeLcmParams:
+    """``memq://``: LCM inside one process (an emulated arm in a thread, tests); a lab sets its
+    own URL, e.g. ``udpm://239.255.76.67:7667?ttl=0``."""
+    return DrakeLcmParams(lcm_url="memq://")
 
 
 @dataclass
@@ -81,9 +93,9 @@ class HardwareConfig:
 
     Attributes:
         transport: ``"lcm"`` or ``"serial"``.
-        lcm_url: the LCM URL (``transport: lcm``). The default ``memq://`` only works inside one
-            process (the in-process emulator); a lab sets its own, e.g.
-            ``udpm://239.255.76.67:7667?ttl=0``.
+        lcm: Drake's LCM settings (``transport: lcm``): ``lcm_url`` (default ``memq://``, which only
+            works inside one process; a lab sets its own, e.g. ``udpm://239.255.76.67:7667?ttl=0``),
+            ``channel_suffix``, ``defer_initialization``.
         command_channel, status_channel: the LCM channels.
         serial_port: the serial device (``transport: serial``), e.g. ``/dev/ttyUSB0``.
         baudrate: serial line rate [baud].
@@ -113,7 +125,7 @@ class HardwareConfig:
     """
 
     transport: str = "lcm"
-    lcm_url: str = "memq://"
+    lcm: DrakeLcmParams = field(default_factory=_default_lcm)
     command_channel: str = DEFAULT_COMMAND_CHANNEL
     status_channel: str = DEFAULT_STATUS_CHANNEL
     serial_port: str = ""
@@ -130,6 +142,11 @@ class HardwareConfig:
     realtime_priority: bool = True
     emulator: EmulatorConfig = field(default_factory=EmulatorConfig)
 
+    def problems(self, period: float | None = None) -> list[tuple[str, str]]:
+        """What is wrong as ``(field, reason)`` pairs; ``period`` [s] (the control period, hardware
+        mode only) bounds ``receive_lead + send_delay``."""
+        return _hardware_problems(self, period)
+
 
 def _positive(x) -> bool:
     return isinstance(x, (int, float)) and math.isfinite(x) and x > 0
@@ -139,7 +156,7 @@ def _non_negative(x) -> bool:
     return isinstance(x, (int, float)) and math.isfinite(x) and x >= 0
 
 
-def hardware_problems(hw: HardwareConfig, period: float | None = None) -> list[tuple[str, str]]:
+def _hardware_problems(hw: "HardwareConfig", period: float | None = None) -> list[tuple[str, str]]:
     """What is wrong with ``hw`` as ``(field, reason)`` pairs (empty if nothing).
 
     ``period`` [s], the control period, bounds ``receive_lead + send_delay``.
@@ -151,8 +168,8 @@ def hardware_problems(hw: HardwareConfig, period: float | None = None) -> list[t
 
     if hw.transport not in TRANSPORTS:
         bad("transport", f"must be one of {', '.join(TRANSPORTS)}, got {hw.transport!r}")
-    if hw.transport == "lcm" and not hw.lcm_url:
-        bad("lcm_url", "must be set for transport lcm (an empty URL would mean LCM's default network)")
+    if hw.transport == "lcm" and not hw.lcm.lcm_url:
+        bad("lcm.lcm_url", "must be set for transport lcm (an empty URL would mean LCM's default network)")
     if not hw.command_channel or not hw.status_channel:
         bad("command_channel", "the LCM channel names must be non-empty")
     elif hw.command_channel == hw.status_channel:

@@ -6,10 +6,11 @@ import pytest
 import yaml
 
 import drake_cable as dc
-from drake_cable.diagram import make_trajectory
+from drake_cable.config.trajectory import OrientationConfig, TrajectoryConfig
 from drake_cable.model.loader import parse_spec
 from drake_cable.runner import run_scenario
-from drake_cable.scenario import OrientationConfig, TrajectoryConfig, load_scenario
+from drake_cable.scenario import load_scenario
+from drake_cable.trajectories import make_trajectory
 from tests.model_cases import OPERATIONAL_SPACES, two_body_model
 
 

@@ -1,0 +1,215 @@
+"""The closed loop around a station: trajectory source → reactive controller → station, the
+station's measurements fed back (the simulated true state, or cable lengths and encoders through
+the forward-kinematics estimator), plus per-tick loggers.
+
+``build_closed_loop(scenario)`` returns a :class:`CableRobotDiagram` that holds the systems, a
+:class:`~pydrake.systems.analysis.Simulator` configured as the scenario says, and a saved initial
+context, so that many runs (ILC rollouts) reuse one diagram: reset with
+:meth:`CableRobotDiagram.reset`, set θ, advance (:func:`drake_cable.run_loop.simulate`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from drake_cable.config.scenario import Scenario
+from drake_cable.errors import ScenarioError
+from drake_cable.model.robot import CableRobot, load_robot
+from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.station import Station, make_station
+from drake_cable.systems.controller import ReactiveController
+from drake_cable.systems.estimator import ForwardKinematicsEstimator
+from drake_cable.systems.reference_source import TrajectorySource
+from drake_cable.trajectories import Trajectory, make_trajectory
+
+__all__ = ["CableRobotDiagram", "build_closed_loop", "initial_configuration"]
+
+
+@dataclass
+class CableRobotDiagram:
+    """A built scenario: systems, simulator and the initial context to reset to.
+
+    Attributes:
+        scenario, robot (the controller's model), trajectory, q0 (model order).
+        diagram: the closed loop; station, controller, source, estimator (None with true-state
+            feedback): its systems.
+        simulator: configured per ``scenario.simulation`` (simulation) or paced by the wall clock
+            (hardware; not paced in lock-step).
+        loggers: per-tick ``VectorLogSink``s: ``reference``, ``state`` (simulation: the plant,
+            Drake order; hardware: the estimate, model order), ``estimate`` (what the controller
+            saw, model order), ``actuation``, ``diagnostics``, and ``estimator`` with an estimator;
+            hardware adds ``hardware_status``, ``measured_lengths``, ``measured_tensions``,
+            ``commanded_lengths``.
+    """
+
+    scenario: Scenario
+    robot: CableRobot
+    trajectory: Trajectory
+    q0: np.ndarray
+    diagram: object
+    station: Station
+    controller: ReactiveController
+    source: object
+    simulator: Simulator
+    loggers: dict
+    initial_context: object
+    estimator: ForwardKinematicsEstimator | None = None
+
+    @property
+    def period(self) -> float:
+        return self.controller.period
+
+    @property
+    def plant(self):
+        """The simulated plant (None for a hardware station)."""
+        return self.station.plant
+
+    @property
+    def hardware(self):
+        """The hardware interface (None for a simulated station)."""
+        return self.station.hardware
+
+    def close(self) -> None:
+        """Release what the diagram holds outside of Drake (hardware mode: the link to the arm)."""
+        self.station.close()
+
+    def reset(self, theta: np.ndarray | None = None) -> None:
+        """Restore the initial state (time 0, q0 at rest), set θ, clear the logs."""
+        context = self.simulator.get_mutable_context()
+        context.SetTimeStateAndParametersFrom(self.initial_context)
+        if theta is not None:
+            self.controller.set_theta(self.controller.GetMyMutableContextFromRoot(context), theta)
+        for logger in self.loggers.values():
+            logger.FindMutableLog(context).Clear()
+        self.simulator.Initialize()
+
+
+def initial_configuration(scenario: Scenario, robot: CableRobot) -> np.ndarray:
+    """q0 (model order): the scenario's ``q_initial``, else the model's; checked against n."""
+    if scenario.q_initial is None:
+        return robot.q_initial.copy()
+    q0 = np.asarray(scenario.q_initial, dtype=float)
+    if q0.shape != (robot.n,) or not np.all(np.isfinite(q0)):
+        raise ScenarioError(
+            f"{scenario.source or scenario.name}: q_initial: expected {robot.n} finite values for {robot.name}, got {scenario.q_initial}"
+        )
+    return q0
+
+
+def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory):
+    """The reactive controller (warmed up by one tick at q0) and the reference source."""
+    a0 = minimum_norm_actuation(robot, q0)
+    try:
+        controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0)
+    except ValueError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: controller: {exc}") from None
+    controller.set_name("controller")
+    # One tick at q0 before the run so that compiled kernels are loaded outside of the timings.
+    controller.law.step(
+        q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n)
+    )
+    builder.AddSystem(controller)
+    source = builder.AddSystem(TrajectorySource(trajectory))
+    source.set_name("reference")
+    return controller, source
+
+
+def _estimator(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, period: float):
+    """The forward-kinematics estimator (inputs ``lengths``, ``encoders``)."""
+    fb = scenario.feedback
+    try:
+        estimator = ForwardKinematicsEstimator(
+            robot,
+            period,
+            q_initial=q0,
+            velocity_filter_tau=fb.velocity_filter_tau,
+            max_iterations=fb.fk_max_iterations,
+        )
+    except ValueError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: feedback: {exc}") from None
+    builder.AddSystem(estimator)
+    estimator.set_name("estimator")
+    return estimator
+
+
+def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=None) -> CableRobotDiagram:
+    """Build the closed loop of ``scenario`` around its station (see the module docstring).
+
+    Hardware mode only: ``transport``, ``lcm``, ``clock`` as for
+    :func:`~drake_cable.station.make_station` (the link to an emulated arm, its lock-step clock).
+    """
+    robot = load_robot(scenario.robot_path())
+    q0 = initial_configuration(scenario, robot)
+    trajectory = make_trajectory(scenario.trajectory, robot, q0)
+    builder = DiagramBuilder()
+    controller, source = _controller(builder, scenario, robot, q0, trajectory)
+    period = controller.period
+    station = make_station(scenario, robot, q0, transport=transport, lcm=lcm, clock=clock)
+    builder.AddSystem(station.diagram)
+    hardware = station.kind == "hardware"
+    estimator = None
+    if hardware or scenario.feedback.mode == "measured":
+        estimator = _estimator(builder, scenario, robot, q0, period)
+        builder.Connect(station.diagram.GetOutputPort("lengths"), estimator.GetInputPort("lengths"))
+        if len(estimator.fk.known):
+            builder.Connect(station.diagram.GetOutputPort("encoders"), estimator.GetInputPort("encoders"))
+        estimate_port = estimator.GetOutputPort("state_estimate")
+    else:
+        estimate_port = station.diagram.GetOutputPort("state")
+    builder.Connect(estimate_port, controller.GetInputPort("state_estimate"))
+    builder.Connect(source.get_output_port(), controller.GetInputPort("reference"))
+    builder.Connect(controller.GetOutputPort("actuation"), station.diagram.GetInputPort("actuation"))
+    if hardware:
+        builder.Connect(estimate_port, station.diagram.GetInputPort("state_estimate"))
+    loggers = {"reference": LogVectorOutput(source.get_output_port(), builder, period)}
+    if hardware:  # no plant: the state is the estimate
+        loggers["state"] = loggers["estimate"] = LogVectorOutput(estimate_port, builder, period)
+    else:
+        loggers["state"] = LogVectorOutput(station.diagram.GetOutputPort("plant_state"), builder, period)
+        same = estimator is None and robot.info.identity  # the controller reads the plant's state itself
+        loggers["estimate"] = loggers["state"] if same else LogVectorOutput(estimate_port, builder, period)
+    loggers["actuation"] = LogVectorOutput(controller.GetOutputPort("actuation"), builder, period)
+    loggers["diagnostics"] = LogVectorOutput(controller.GetOutputPort("diagnostics"), builder, period)
+    if estimator is not None:
+        loggers["estimator"] = LogVectorOutput(estimator.GetOutputPort("diagnostics"), builder, period)
+    if hardware:
+        for key, port in (
+            ("hardware_status", "status"),
+            ("measured_lengths", "lengths"),
+            ("measured_tensions", "tensions"),
+            ("commanded_lengths", "commanded_lengths"),
+        ):
+            loggers[key] = LogVectorOutput(station.diagram.GetOutputPort(port), builder, period)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    if hardware:
+        simulator.set_target_realtime_rate(0.0 if clock is not None else scenario.hardware.realtime_rate)
+    elif scenario.simulation.plant_time_step == 0.0:
+        ApplySimulatorConfig(scenario.simulation.simulator, simulator)
+    context = simulator.get_mutable_context()
+    if not hardware:
+        plant = station.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        plant.SetPositions(plant_context, robot.info.to_drake_q(q0))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+    built = CableRobotDiagram(
+        scenario=scenario,
+        robot=robot,
+        trajectory=trajectory,
+        q0=q0,
+        diagram=diagram,
+        station=station,
+        controller=controller,
+        source=source,
+        simulator=simulator,
+        loggers=loggers,
+        initial_context=context.Clone(),
+        estimator=estimator,
+    )
+    built.reset()
+    return built

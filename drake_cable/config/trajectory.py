@@ -1,0 +1,125 @@
+"""Settings of the reference trajectory (a scenario's ``trajectory`` section) and their checks.
+
+The formulas, sizes and planes of the shapes are in docs/trajectories.md and
+:mod:`drake_cable.trajectories`; every trajectory starts at the robot's x0 = s2(q_initial).
+"""
+
+from dataclasses import dataclass, field
+
+from drake_cable.config.checks import Problems, finite, finite_list, integer, one_of, positive
+
+__all__ = ["MAX_DURATION", "SHAPES", "OrientationConfig", "TrajectoryConfig"]
+
+#: The reference shapes (:func:`drake_cable.trajectories.make_trajectory` builds each).
+SHAPES = ("star", "rose", "cylinder_sine", "spherical_helix", "toroidal", "rectangular", "waypoints", "hold")
+#: Longest run or trajectory [s] (a day).
+MAX_DURATION = 86_400.0
+_SIZE_MAX = 1e3  # [m] largest size of a path
+_COUNT_MAX = 10_000
+
+
+def _plane_problem(plane) -> str | None:
+    if not (isinstance(plane, str) and len(plane) == 2 and plane[0] != plane[1] and set(plane) <= set("xyz")):
+        return f"must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz'), got {plane!r}"
+    return None
+
+
+@dataclass
+class OrientationConfig:
+    """Orientation path of a pose trajectory: R_d = Rot_W(axis, amplitude·sin(2π·cycles·σ))·R0,
+    R0 the start orientation (see :class:`drake_cable.trajectories.OrientationPath`)."""
+
+    axis: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
+    amplitude: float = 0.0
+    cycles: float = 1.0
+
+    def problems(self) -> Problems:
+        out: Problems = []
+        reason = finite_list(self.axis, 3, -_SIZE_MAX, _SIZE_MAX)
+        if reason is None and not any(self.axis):
+            reason = "must be a non-zero vector"
+        if reason:
+            out.append(("axis", reason))
+        for name, low in (("amplitude", -10.0), ("cycles", 0.0)):
+            reason = finite(getattr(self, name), low, 1e4 if name == "cycles" else 10.0)
+            if reason:
+                out.append((name, reason))
+        return out
+
+
+@dataclass
+class TrajectoryConfig:
+    """The reference trajectory; it always starts at the robot's x0 = s2(q_initial).
+
+    ``shape`` selects the path (formulas in docs/trajectories.md); unset parameters take the
+    shape's defaults. ``vertices`` (star) and ``points`` (waypoints) are offsets from x0: 2-D
+    plane coordinates for the star, 3-D world offsets for way points. Sizes in m, durations in s.
+    """
+
+    shape: str = "star"
+    duration: float = 5.0
+    plane: str | None = None
+    amplitude: float | None = None
+    petals: int | None = None
+    radius: float | None = None
+    height: float | None = None
+    waves: int | None = None
+    turns: float | None = None
+    major_radius: float | None = None
+    minor_radius: float | None = None
+    windings: int | None = None
+    width: float | None = None
+    scale: float = 1.0
+    vertices: list[list[float]] | None = None
+    points: list[list[float]] | None = None
+    segment_durations: list[float] | None = None
+    orientation: OrientationConfig = field(default_factory=OrientationConfig)
+
+    def problems(self) -> Problems:
+        out: Problems = []
+        reason = one_of(self.shape, SHAPES, "shape")
+        if reason:
+            out.append(("shape", reason))
+        reason = positive(self.duration, MAX_DURATION)
+        if reason:
+            out.append(("duration", reason))
+        if self.plane is not None:
+            reason = _plane_problem(self.plane)
+            if reason:
+                out.append(("plane", reason))
+        for name in ("amplitude", "radius", "height", "turns", "major_radius", "minor_radius", "width"):
+            value = getattr(self, name)
+            if value is not None:
+                reason = positive(value, _SIZE_MAX)
+                if reason:
+                    out.append((name, reason))
+        for name in ("petals", "waves", "windings"):
+            value = getattr(self, name)
+            if value is not None:
+                reason = integer(value, 1, _COUNT_MAX)
+                if reason:
+                    out.append((name, reason))
+        reason = positive(self.scale, _SIZE_MAX)
+        if reason:
+            out.append(("scale", reason))
+        for name, width in (("vertices", 2), ("points", 3)):
+            rows = getattr(self, name)
+            if rows is not None:
+                if not isinstance(rows, list) or not rows:
+                    out.append((name, "must be a non-empty list of points"))
+                    continue
+                for i, row in enumerate(rows):
+                    reason = finite_list(row, width, -_SIZE_MAX, _SIZE_MAX)
+                    if reason:
+                        out.append((f"{name}[{i}]", reason))
+                        break
+        if self.segment_durations is not None:
+            reason = finite_list(self.segment_durations, None, 0.0, MAX_DURATION)
+            if reason is None and (not self.segment_durations or min(self.segment_durations) <= 0.0):
+                reason = "must be positive durations"
+            if reason:
+                out.append(("segment_durations", reason))
+        if self.shape == "waypoints" and (not self.points or not self.segment_durations):
+            out.append(("points", "waypoints need 'points' (offsets from x0) and 'segment_durations'"))
+        out += [(f"orientation.{f}", r) for f, r in self.orientation.problems()]
+        return out
