@@ -30,8 +30,8 @@ import signal
 import socket
 import subprocess
 import sys
-from pathlib import Path
 from multiprocessing.connection import Connection
+from pathlib import Path
 
 from drake_cable.emulator.arm import ArmEmulator
 from drake_cable.emulator.lockstep import ConnectionArmClock, serve_clock
