@@ -135,11 +135,14 @@ def _cmd_run(args) -> int:
         from drake_cable.hardware.station import run_with_emulator
 
         print(f"{scenario.name}: emulated arm in this process over LCM memq://", flush=True)
-        result, _ = run_with_emulator(scenario, out, via="lcm", progress=progress)
+        result, _ = run_with_emulator(
+            scenario, out, via="lcm", progress=progress, animation=not args.no_animation
+        )
     else:
-        result = run_scenario(scenario, out_dir=out, progress=progress)
+        result = run_scenario(scenario, out_dir=out, progress=progress, animation=not args.no_animation)
     _print_summary(result.summary)
-    print(f"  outputs: {out}/ (summary.json, trace.npz, *.png)")
+    animation = "" if args.no_animation else ", animation.html"
+    print(f"  outputs: {out}/ (summary.json, trace.npz, *.png{animation})")
     if result.summary.get("failure_reason") == "interrupted":
         return 130
     return 0 if result.success else 1
@@ -220,6 +223,7 @@ def _cmd_ilc(args) -> int:
         workers=args.workers,
         address=args.scheduler,
         progress=not args.no_progress and sys.stderr.isatty(),
+        animation=not args.no_animation,
     )
     r = result.report
     word = "resumed and finished" if result.resumed else "finished"
@@ -242,6 +246,7 @@ def _cmd_study(args) -> int:
         address=args.scheduler,
         progress=not args.no_progress and sys.stderr.isatty(),
         overrides=args.set,
+        animation=not args.no_animation,
     )
     for row in rows:
         b, a = row["before"]["status"], row["after"]["status"]
@@ -261,6 +266,20 @@ def _add_set_option(p, what: str = "of the scenario") -> None:
     )
 
 
+def _add_animation_option(p, what: str = "animation.html") -> None:
+    p.add_argument("--no-animation", action="store_true", help=f"do not write {what} (the run played back)")
+
+
+def _cmd_show(args) -> int:
+    from drake_cable.model.robot import load_robot
+    from drake_cable.visualization.media import show_robot
+
+    robot = load_robot(args.robot)
+    for path in show_robot(robot, args.out, args.q, html=not args.no_html):
+        print(path)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drake-cable", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -270,12 +289,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--q", type=float, nargs="+", help="joint positions (model order); default q_initial")
     p.set_defaults(func=_cmd_describe)
 
+    p = sub.add_parser("show", help="draw a robot at a pose: a PNG picture and a self-contained HTML scene")
+    p.add_argument("robot", help="bundled robot name (bmarm, spiderarm, fastkit_planar) or model file")
+    p.add_argument("--q", type=float, nargs="+", help="joint positions (model order); default q_initial")
+    p.add_argument("--out", required=True, help="output directory (gets ROBOT.png and ROBOT.html)")
+    p.add_argument("--no-html", action="store_true", help="write only the PNG")
+    p.set_defaults(func=_cmd_show)
+
     p = sub.add_parser("run", help="simulate a scenario headless and write summary, trace and plots")
     p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
     p.add_argument("--duration", type=float, help="override the run duration [s]")
     _add_set_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_animation_option(p)
     link = p.add_mutually_exclusive_group()
     link.add_argument(
         "--serial-port", metavar="PATH", help="hardware scenarios: talk to the arm over this serial device"
@@ -311,6 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="override the trajectory run duration [s]")
     _add_set_option(p)
     p.add_argument("--no-progress", action="store_true")
+    _add_animation_option(p, "rollout_best/animation.html")
     p.set_defaults(func=_cmd_ilc)
 
     p = sub.add_parser("study", help="the Table IV robustness study (noisy feedback, before/after ILC)")
@@ -322,6 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", help="dask: an existing scheduler address")
     _add_set_option(p, "of every case's scenario")
     p.add_argument("--no-progress", action="store_true")
+    _add_animation_option(p, "each case's rollout_best/animation.html")
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")

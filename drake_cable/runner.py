@@ -33,6 +33,7 @@ from drake_cable.diagram import CableRobotDiagram, build_diagram
 from drake_cable.metrics import summarize, tracking_errors
 from drake_cable.scenario import Scenario, scenario_to_dict
 from drake_cable.serialization import write_json
+from drake_cable.visualization.media import ANIMATION_ERROR_FILE, write_run_animation
 
 
 @dataclass
@@ -216,8 +217,16 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
     }
 
 
-def write_run(result: RunResult, out_dir: str | Path, scenario: Scenario | None = None, robot=None) -> Path:
-    """Write summary.json, trace.npz and the plots into ``out_dir`` (created if needed)."""
+def write_run(
+    result: RunResult,
+    out_dir: str | Path,
+    scenario: Scenario | None = None,
+    robot=None,
+    *,
+    animation: bool = True,
+) -> Path:
+    """Write summary.json, trace.npz, the plots and (``animation``) animation.html into
+    ``out_dir`` (created if needed)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = dict(result.summary)
@@ -232,6 +241,11 @@ def write_run(result: RunResult, out_dir: str | Path, scenario: Scenario | None 
             plot_run(result, robot, scenario, out)
         except Exception as exc:  # noqa: BLE001 - a plot must never lose the results
             (out / "plot_error.txt").write_text(f"{type(exc).__name__}: {exc}\n")
+        if animation:
+            try:
+                write_run_animation(result, robot, out)
+            except Exception as exc:  # noqa: BLE001 - an animation must never lose the results
+                (out / ANIMATION_ERROR_FILE).write_text(f"{type(exc).__name__}: {exc}\n")
     return out
 
 
@@ -242,8 +256,10 @@ def run_scenario(
     progress: bool = False,
     transport=None,
     lcm=None,
+    animation: bool = True,
 ) -> RunResult:
-    """Build, simulate and (with ``out_dir``) write one scenario run.
+    """Build, simulate and (with ``out_dir``) write one scenario run (``animation``: also
+    animation.html).
 
     Hardware mode: ``transport`` / ``lcm`` as for ``build_diagram``; the link the diagram opened
     itself is closed at the end.
@@ -262,7 +278,7 @@ def run_scenario(
         built = build_diagram(scenario)
         result = simulate(built, progress=progress)
     if out_dir is not None:
-        write_run(result, out_dir, scenario, built.robot)
+        write_run(result, out_dir, scenario, built.robot, animation=animation)
     return result
 
 

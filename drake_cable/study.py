@@ -136,12 +136,14 @@ def run_study(
     address: str | None = None,
     progress: bool = False,
     overrides: list[str] | None = None,
+    animation: bool = True,
 ) -> list[dict]:
     """Run every case of the study (see the module docstring); returns the table rows.
 
     Each case runs in ``DIR/<case>/``; running the study again continues interrupted cases
     and reuses finished ones (nothing is recomputed; a case folder of other settings is an
     error). ``overrides`` apply to every case's scenario (e.g. ``controller.avoidance_form=caspr``).
+    ``animation``: each case's rollout_best/ gets animation.html.
     """
     from drake_cable.learning.ilc import run_ilc
 
@@ -162,6 +164,7 @@ def run_study(
                 workers=workers,
                 address=address,
                 progress=progress,
+                animation=animation,
             )
             report = result.report
             error = None

@@ -302,7 +302,7 @@ def emulated_arm(scenario, via: str = "lcm", *, config=None, start: bool = True)
 
 
 def run_with_emulator(
-    scenario, out_dir=None, *, via: str = "lcm", config=None, progress: bool = False
+    scenario, out_dir=None, *, via: str = "lcm", config=None, progress: bool = False, animation: bool = True
 ) -> tuple:
     """Run the hardware scenario against an in-process emulated arm; returns ``(RunResult,
     EmulatorStats)``. The summary gets an ``emulator`` section (its counters). With ``out_dir`` the
@@ -325,5 +325,5 @@ def run_with_emulator(
         k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in vars(stats).items()
     }
     if out_dir is not None:
-        write_run(result, out_dir, scenario, built.robot)
+        write_run(result, out_dir, scenario, built.robot, animation=animation)
     return result, stats

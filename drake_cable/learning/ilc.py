@@ -198,6 +198,7 @@ def run_ilc(
     workers: int | None = None,
     address: str | None = None,
     progress: bool = False,
+    animation: bool = True,
 ) -> ILCResult:
     """Run (or resume) the ILC of ``scenario`` and write its outputs into ``out_dir``.
 
@@ -208,6 +209,7 @@ def run_ilc(
         executor, workers, address: override ``scenario.ilc.executor`` / ``workers``; a Dask
             scheduler address (None: a private local cluster on 127.0.0.1).
         progress: show a progress bar (iteration, rollouts done, best P).
+        animation: write rollout_best/animation.html.
     """
     from drake_cable.learning.executors import make_executor
     from drake_cable.learning.optimizer import optimizer_from_state
@@ -356,7 +358,7 @@ def run_ilc(
         if bar is not None:
             bar.close()
     state["wall_time_s"] += time.perf_counter() - wall0
-    report = write_outputs(out, scenario, state, theta0, settings, kind, n_workers)
+    report = write_outputs(out, scenario, state, theta0, settings, kind, n_workers, animation)
     state["finished"] = True
     _checkpoint(out, state, n)
     return ILCResult(report, out, resumed)

@@ -52,9 +52,17 @@ def _finite(x):
 
 
 def write_outputs(
-    out: Path, scenario, state: dict, theta0: np.ndarray, settings, executor: str, workers: int
+    out: Path,
+    scenario,
+    state: dict,
+    theta0: np.ndarray,
+    settings,
+    executor: str,
+    workers: int,
+    animation: bool = True,
 ) -> dict:
-    """Replay θ₀ and the best θ with traces, then write ilc.json, traces and plots."""
+    """Replay θ₀ and the best θ with traces, then write ilc.json, traces, plots and
+    (``animation``) the best rollout's animation.html."""
     from drake_cable.learning.performance import Normalizer, score
     from drake_cable.learning.rollout import RolloutWorker
     from drake_cable.runner import RunResult, write_run
@@ -67,7 +75,8 @@ def write_outputs(
     replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
     robot = worker.robot
     for name, rec in replays.items():
-        write_run(RunResult(rec["full_summary"], rec["trace"]), out / f"rollout_{name}", scenario, robot)
+        run = RunResult(rec["full_summary"], rec["trace"])
+        write_run(run, out / f"rollout_{name}", scenario, robot, animation=animation and name == "best")
     normalizer = Normalizer.from_state_dict(state["normalizer"])
     if settings.performance.normalization == "separate":
         normalizer = Normalizer("separate", normalizer.parts, dict(state["pre_minima"]))

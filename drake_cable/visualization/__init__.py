@@ -9,6 +9,14 @@
 * :mod:`~drake_cable.visualization.browser`: headless Chromium screenshots (tests, docs).
 """
 
+from drake_cable.visualization.media import show_robot, write_run_animation
 from drake_cable.visualization.scene import RobotLayout, SceneGeometry, robot_geometry, robot_layout
 
-__all__ = ["RobotLayout", "SceneGeometry", "robot_geometry", "robot_layout"]
+__all__ = [
+    "RobotLayout",
+    "SceneGeometry",
+    "robot_geometry",
+    "robot_layout",
+    "show_robot",
+    "write_run_animation",
+]
