@@ -57,6 +57,16 @@ def test_pages_request_nothing_from_the_network(robots):
     assert not re.search(r"https?://|url\(|@import|fetch\(|XMLHttpRequest|WebSocket", page)
 
 
+def test_pages_are_ascii_whatever_the_names(robots):
+    robot = robots["bmarm"]
+    layout = robot_layout(robot)
+    doc = robot_document(layout, robot_geometry(robot, layout, robot.q_initial), title="θ ‖e‖ – ×")
+    page = document_html(doc)
+    assert page.isascii()  # readable under any charset, e.g. inside a notebook's iframe
+    assert page_document(page)["title"] == "θ ‖e‖ – ×"
+    assert "<title>&#952; &#8214;e&#8214; &#8211; &#215;</title>" in page
+
+
 def test_run_page_marks_failure_and_avoidance(robots):
     robot = robots["bmarm"]
     layout = robot_layout(robot)

@@ -30,6 +30,17 @@ def test_show_writes_a_picture_and_a_page_of_any_model(name, robots, branching, 
     assert "q = [" in doc["subtitle"]
 
 
+def test_iframe_holds_the_whole_page(robots, tmp_path):
+    import html
+
+    from drake_cable.visualization.media import iframe_html
+
+    (page,) = show_robot(robots["bmarm"], tmp_path, png=False)
+    frame = iframe_html(page, height_px=400)
+    srcdoc = re.search(r'srcdoc="([^"]*)"', frame).group(1)
+    assert html.unescape(srcdoc) == page.read_text() and "height: 400px" in frame
+
+
 def test_show_command(tmp_path, capsys):
     from tests.conftest import TEST_MODELS
 
@@ -82,7 +93,9 @@ def test_a_failed_run_is_animated_to_its_failure(tmp_path):
     failure = doc["timeline"]["failure"]
     assert failure["t"] == pytest.approx(result.summary["failure_time"])
     assert "tracking error" in failure["reason"]
-    assert np.isclose(doc["timeline"]["duration"], len(result.trace["t"]) * 0.01)
+    assert doc["timeline"]["duration"] == 1.0  # the slider's scale: the planned run
+    assert np.isclose(doc["timeline"]["traced"], len(result.trace["t"]) * 0.01)  # where it stopped
+    assert "failed at t = " in doc["subtitle"] and "of 1 s" in doc["subtitle"]
 
 
 def test_ilc_animates_the_best_rollout_only(tmp_path):

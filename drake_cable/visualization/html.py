@@ -105,7 +105,8 @@ def run_document(layout: RobotLayout, frames: RunFrames, *, title: str, subtitle
     if not frames.success:
         failure = {"t": frames.failure_time, "reason": frames.failure_reason or "failure"}
     doc["timeline"] = {
-        "duration": frames.duration,
+        "duration": frames.planned_duration,
+        "traced": frames.duration,
         "failure": failure,
         "avoidance": [list(iv) for iv in frames.avoidance_intervals],
         "avoidance_color": ROBOT_COLORS["avoidance"],
@@ -134,6 +135,7 @@ def document_html(document: dict) -> str:
     # neither end its <script> element nor open anything.
     data = json.dumps(document, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
     title = str(document.get("title", "scene")).replace("&", "&amp;").replace("<", "&lt;")
+    title = title.encode("ascii", "xmlcharrefreplace").decode("ascii")  # the page stays ASCII
     parts = {
         "TITLE": title,
         "CSS": _asset("viewer.css"),

@@ -3,6 +3,7 @@ run's animation (``animation.html`` in every run folder, written by ``runner.wri
 
 from __future__ import annotations
 
+import html
 from pathlib import Path
 
 import numpy as np
@@ -58,9 +59,19 @@ def write_run_animation(result, robot, out_dir, *, max_fps: float = MAX_FPS) -> 
     (out / ANIMATION_ERROR_FILE).unlink(missing_ok=True)  # from an earlier run into this folder
     layout = robot_layout(robot)
     frames = run_frames(robot, layout, trace, summary, max_fps=max_fps)
-    status = "success" if frames.success else f"failed at t = {frames.failure_time:.2f} s"
+    if frames.success:
+        subtitle = f"{robot.name}, {frames.duration:.2f} s, success"
+    else:
+        subtitle = f"{robot.name}, failed at t = {frames.failure_time:.2f} s of {frames.planned_duration:g} s"
     title = f"{summary.get('scenario', 'run')}"
-    subtitle = f"{robot.name}, {frames.duration:.2f} s, {status}"
-    return write_html(
-        run_document(layout, frames, title=title, subtitle=subtitle), Path(out_dir) / ANIMATION_FILE
+    return write_html(run_document(layout, frames, title=title, subtitle=subtitle), out / ANIMATION_FILE)
+
+
+def iframe_html(page: str | Path, height_px: int = 560) -> str:
+    """An <iframe> holding a written page (its whole text in ``srcdoc``), for
+    ``IPython.display.HTML`` in a notebook: the page plays inline, needing no file server."""
+    text = Path(page).read_text(encoding="utf-8")
+    return (
+        f'<iframe srcdoc="{html.escape(text, quote=True)}" title="{html.escape(Path(page).name)}" '
+        f'style="width: 100%; height: {int(height_px)}px; border: 1px solid #cfd8dc;"></iframe>'
     )

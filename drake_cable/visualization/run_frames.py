@@ -38,7 +38,9 @@ class RunFrames:
             operational point [m] (position spaces with fewer than three axes: the uncontrolled
             axes of the reference are the travelled ones).
         avoidance_active: (F,) bool. avoidance_intervals: [(t0, t1), ...] [s], from every tick.
-        duration: [s] of the trace. success, failure_time [s] or None, failure_reason.
+        duration: [s] of the trace. planned_duration: [s] the scenario's run (the summary's
+            ``duration``; longer than the trace when the run failed).
+        success, failure_time [s] or None, failure_reason.
         readouts: name → (label, unit, (F,) values) shown next to the time.
     """
 
@@ -52,6 +54,7 @@ class RunFrames:
     avoidance_active: np.ndarray
     avoidance_intervals: list[tuple[float, float]]
     duration: float
+    planned_duration: float
     success: bool
     failure_time: float | None
     failure_reason: str | None
@@ -131,6 +134,7 @@ def run_frames(robot, layout: RobotLayout, trace: dict, summary: dict, max_fps: 
             if np.any(np.isfinite(values)) and (name != "interference_weight" or np.any(values > 0)):
                 readouts[name] = (label, unit, values)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    duration = float(t[-1] + dt) if len(t) else 0.0
     return RunFrames(
         ticks=ticks,
         t=t[ticks],
@@ -141,7 +145,8 @@ def run_frames(robot, layout: RobotLayout, trace: dict, summary: dict, max_fps: 
         travelled_path=travelled.copy(),
         avoidance_active=active[ticks],
         avoidance_intervals=intervals(t, active),
-        duration=float(t[-1] + dt) if len(t) else 0.0,
+        duration=duration,
+        planned_duration=max(duration, float(summary.get("duration") or 0.0)),
         success=bool(summary.get("success", True)),
         failure_time=summary.get("failure_time"),
         failure_reason=summary.get("failure_reason"),

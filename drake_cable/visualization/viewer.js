@@ -83,7 +83,7 @@
     const dist = (1.0 * radius) / Math.sin(FOV / 2) / cam.zoom;
     eye = centre.map((c, k) => c + dist * d[k]);
     fwd = d.map((v) => -v);
-    // right = fwd × z, up = right × fwd (z up on screen)
+    // right = fwd x z, up = right x fwd (z up on screen)
     right = [fwd[1], -fwd[0], 0];
     const rn = Math.hypot(right[0], right[1]) || 1;
     right = right.map((v) => v / rn);
@@ -94,7 +94,7 @@
     ];
     focal = (0.5 * Math.min(W, H)) / Math.tan(FOV / 2);
   }
-  // world point → [screen x, screen y, depth] (depth ≤ 0: behind the camera)
+  // world point -> [screen x, screen y, depth] (depth <= 0: behind the camera)
   function project(x, y, z) {
     const px = x - eye[0], py = y - eye[1], pz = z - eye[2];
     const depth = px * fwd[0] + py * fwd[1] + pz * fwd[2];
@@ -336,8 +336,8 @@
       ends.appendChild(el("span", "", "f_min" + (same(doc.tension.min) ? " " + fmt(doc.tension.min[0]) : "")));
       ends.appendChild(el("span", "", "f_max" + (same(doc.tension.max) ? " " + fmt(doc.tension.max[0]) : "")));
       legend.appendChild(ends);
-    }
-    legend.appendChild(cables);
+      legend.appendChild(el("div", "sub", doc.cables.length + " cables; the colour button shows which is which"));
+    } else legend.appendChild(cables);
     for (const entry of doc.legend) {
       const row = el("div", "row" + (hidden.has(entry.id) ? " off" : ""));
       row.title = "click to show or hide";
@@ -389,24 +389,35 @@
   }
 
   const controls = document.getElementById("controls");
+  const PLAY = "\u25b6", PAUSE = "\u275a\u275a";  // this file stays ASCII: any page charset works
   let slider = null, playButton = null;
   function buildControls() {
     if (F < 2) return;
     controls.hidden = false;
-    playButton = el("button", "", "▶");
+    playButton = el("button", "", PLAY);
     playButton.title = "play / pause (space)";
     playButton.onclick = () => setPlaying(!state.playing);
     controls.appendChild(playButton);
     const track = el("div", "track");
     const tl = doc.timeline;
     const T = (tl && tl.duration) || times[F - 1] || 1;
+    const reach = tl && tl.traced < T ? tl.traced / T : 1;  // a failed run stops before T
+    if (reach < 1) {
+      const rest = el("div", "band");
+      rest.style.left = 100 * reach + "%";
+      rest.style.width = 100 * (1 - reach) + "%";
+      rest.style.top = "10px";
+      rest.style.background = "#cfd8dc";
+      rest.title = "not run: the run failed at " + tl.failure.t.toFixed(2) + " s of " + T + " s";
+      track.appendChild(rest);
+    }
     if (tl) {
       for (const [a, b] of tl.avoidance) {
         const band = el("div", "band");
         band.style.left = (100 * a) / T + "%";
         band.style.width = Math.max(0.3, (100 * (b - a)) / T) + "%";
         band.style.background = tl.avoidance_color;
-        band.title = "avoidance active " + a.toFixed(2) + "–" + b.toFixed(2) + " s";
+        band.title = "avoidance active " + a.toFixed(2) + "\u2013" + b.toFixed(2) + " s";
         track.appendChild(band);
       }
       if (tl.failure) {
@@ -424,12 +435,13 @@
     slider.step = 1;
     slider.value = state.frame;
     slider.setAttribute("aria-label", "time");
+    slider.style.width = 100 * reach + "%";
     slider.oninput = () => { setPlaying(false); setFrame(parseInt(slider.value, 10)); };
     track.appendChild(slider);
     controls.appendChild(track);
     const speed = document.createElement("select");
     for (const s of [0.25, 0.5, 1, 2, 4]) {
-      const o = el("option", "", s + "×");
+      const o = el("option", "", s + "\u00d7");
       o.value = s;
       if (s === 1) o.selected = true;
       speed.appendChild(o);
@@ -456,7 +468,7 @@
     if (on && state.frame >= F - 1) setFrame(0);
     state.playing = on && F > 1;
     state.last = null;
-    if (playButton) playButton.textContent = state.playing ? "❚❚" : "▶";
+    if (playButton) playButton.textContent = state.playing ? PAUSE : PLAY;
     if (state.playing) setTimeout(tick, 0);
     else draw();
   }
