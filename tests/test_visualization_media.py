@@ -2,6 +2,7 @@
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -121,3 +122,18 @@ def test_study_passes_no_animation_to_its_cases(tmp_path, monkeypatch):
     monkeypatch.setattr(study, "run_study", fake_run_study)
     assert main(["study", "table4", "--out", str(tmp_path), "--no-animation", "--no-progress"]) == 0
     assert seen["animation"] is False
+
+
+SHIPPED = sorted(
+    p.stem for p in (Path(__file__).resolve().parents[1] / "diagrams").glob("*.yaml") if p.stem != "table4"
+)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_shipped_scenario_is_animated(name, tmp_path):
+    args = ["run", name, "--duration", "0.3", "--no-progress", "--out", str(tmp_path)]
+    rc = main(args + (["--emulate"] if name.endswith("_hardware") else []))
+    assert rc in (0, 1)  # 1: the run failed, a result like any other
+    doc = page_document(tmp_path / "animation.html")
+    assert doc["title"] == name and doc["frames"] >= 9
+    assert not (tmp_path / "animation_error.txt").exists()

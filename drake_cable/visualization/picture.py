@@ -112,7 +112,7 @@ def render_layers_png(
     fig = Figure(figsize=(13, 7.4))  # no pyplot: the caller's backend and state are left alone
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(
-        3, 3, width_ratios=(1.0, 1.0, 0.9), left=0.01, right=0.99, top=0.9, bottom=0.13, hspace=0.35
+        3, 3, width_ratios=(1.0, 1.0, 0.9), left=0.01, right=0.99, top=0.9, bottom=0.16, hspace=0.35
     )
     lo, hi = _box(*bounds)
     ax = fig.add_subplot(grid[:, :2], projection="3d", proj_type="persp", focal_length=1.6)
