@@ -31,9 +31,10 @@ def run_scenario(
     transport=None,
     lcm=None,
     clock=None,
+    animation: bool = True,
 ) -> RunResult:
     """Build, simulate and (with ``out_dir``) write one scenario run (a Scenario, a file or a
-    shipped scenario's name). Hardware mode: ``transport`` / ``lcm`` / ``clock`` as for
+    shipped scenario's name; ``animation``: also animation.html). Hardware mode: ``transport`` / ``lcm`` / ``clock`` as for
     :func:`~drake_cable.closed_loop.build_closed_loop`; a link the station opened itself is
     closed at the end."""
     if not isinstance(scenario, Scenario):
@@ -44,7 +45,7 @@ def run_scenario(
     finally:
         built.close()
     if out_dir is not None:
-        write_run(result, out_dir, scenario, built.robot)
+        write_run(result, out_dir, scenario, built.robot, animation=animation)
     return result
 
 
@@ -64,6 +65,7 @@ def run_with_emulator(
     config=None,
     progress: bool = False,
     announce=None,
+    animation: bool = True,
 ) -> tuple:
     """Run the hardware scenario against an emulated arm; returns ``(RunResult, EmulatorStats)``.
 
@@ -121,6 +123,6 @@ def run_with_emulator(
         where = "this process"
     result.summary["emulator"] = _stats_summary(stats, where)
     if out_dir is not None:
-        write_run(result, out_dir, scenario, built.robot)
+        write_run(result, out_dir, scenario, built.robot, animation=animation)
     known = {f.name for f in fields(EmulatorStats)}
     return result, EmulatorStats(**{k: v for k, v in stats.items() if k in known})

@@ -14,7 +14,13 @@ LAYERS = [
     ["config"],  # settings: dataclasses with their checks
     ["scenario", "model", "hardware"],  # scenario files, the robot, the wire protocol
     ["trajectories", "control"],  # references; the math of one tick
-    ["metrics", "plotting", "systems", "emulator"],  # analysis; LeafSystems; the emulated arm
+    [
+        "metrics",
+        "plotting",
+        "systems",
+        "emulator",
+        "visualization",
+    ],  # analysis, pictures; LeafSystems; the emulated arm
     ["station", "realtime_session"],  # one station; what a hardware run adds
     ["closed_loop"],  # the loop around either station
     ["run_loop"],  # one run loop

@@ -62,9 +62,17 @@ def _finite(x):
 
 
 def write_outputs(
-    out: Path, scenario, state: Checkpoint, theta0: np.ndarray, settings, executor: str, workers: int
+    out: Path,
+    scenario,
+    state: Checkpoint,
+    theta0: np.ndarray,
+    settings,
+    executor: str,
+    workers: int,
+    animation: bool = True,
 ) -> dict:
-    """Replay θ₀ and the best θ with traces, then write ilc.json, traces and plots."""
+    """Replay θ₀ and the best θ with traces, then write ilc.json, traces, plots and
+    (``animation``) the best rollout's animation.html."""
     main = [r for r in state.records if r.phase == "main"]
     best = min(main, key=lambda r: (r.P, len(main)), default=None)
     best_theta = np.asarray(best.theta) if best is not None and math.isfinite(best.P) else theta0
@@ -72,7 +80,8 @@ def write_outputs(
     replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
     robot = worker.robot
     for name, rec in replays.items():
-        write_run(RunResult(rec.full_summary, rec.trace), out / f"rollout_{name}", scenario, robot)
+        run = RunResult(rec.full_summary, rec.trace)
+        write_run(run, out / f"rollout_{name}", scenario, robot, animation=animation and name == "best")
     normalizer = Normalizer.from_state_dict(state.normalizer)
     if settings.performance.normalization == "separate":
         normalizer = Normalizer("separate", normalizer.parts, dict(state.pre_minima))
