@@ -318,6 +318,38 @@ def _cmd_study(args) -> int:
     return 0
 
 
+# --- drake-cable import caspr (the importer lives in drake_cable.model.caspr) -------------
+def _cmd_import_caspr(args) -> int:
+    from drake_cable.model.caspr import import_caspr_folder
+
+    report = import_caspr_folder(args.folder, args.out, cable_set=args.cable_set, op_set=args.op_set)
+    robot = report.robot
+    op = f"op set {report.operational_set}" if report.operational_set else "op space by the importer's rule"
+    print(f"{report.out}: CASPR model {report.name}, cable set {report.cable_set}, {op}")
+    print(
+        f"  n = {robot.n}, m = {robot.m}, p = {robot.p}, r = {robot.r}; {len(report.choices)} choices in the header"
+    )
+    return 0
+
+
+def _add_import_parser(sub) -> None:
+    p = sub.add_parser("import", help="convert a robot model of another tool into a model file")
+    kinds = p.add_subparsers(dest="source", required=True)
+    c = kinds.add_parser(
+        "caspr", help="a CASPR model folder (*_bodies.xml, *_cables.xml, *_operational_spaces.xml)"
+    )
+    c.add_argument("folder", help="the CASPR model folder")
+    c.add_argument("--cable-set", help="the cable_set id to import (default: the file's default_cable_set)")
+    c.add_argument(
+        "--op-set", help="the operational_set id (default: the file's default, else the importer's rule)"
+    )
+    c.add_argument("--out", required=True, help="the model file to write (YAML)")
+    c.set_defaults(func=_cmd_import_caspr)
+
+
+# --- end of drake-cable import caspr -------------------------------------------------------
+
+
 def _add_set_option(p, what: str = "of the scenario") -> None:
     p.add_argument(
         "--set",
@@ -419,6 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )
     p.set_defaults(func=_cmd_bench)
+
+    _add_import_parser(sub)
     return parser
 
 
