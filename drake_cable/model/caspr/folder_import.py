@@ -85,6 +85,16 @@ def find_model_files(folder: Path) -> dict[str, Path]:
     return files
 
 
+def _read_root(path: Path, tag: str):
+    """The root element of a CASPR file (safely read), which must be ``<tag>``."""
+    try:
+        return root_node(read_xml(path), str(path), tag)
+    except CasprImportError:
+        raise
+    except ModelError as exc:  # the safe reader's refusals, as the importer's error type
+        raise CasprImportError(exc.file, exc.field, exc.reason) from None
+
+
 def _moving_rows(robot: CableRobot, seed: int = 0) -> np.ndarray:
     """Which operational rows move: max |J| over q_initial and seeded poses near it."""
     rng = np.random.default_rng(seed)
@@ -235,15 +245,10 @@ def import_caspr_folder(
             str(folder), "", f"--op-set {op_set!r}: the folder has no *_operational_spaces.xml"
         )
     name = files["bodies"].name[: -len(SUFFIXES["bodies"])]
-    links = read_links(root_node(read_xml(files["bodies"]), str(files["bodies"]), "bodies_system"))
-    cables = read_cable_set(
-        root_node(read_xml(files["cables"]), str(files["cables"]), "cables"), links, cable_set
-    )
-    op_root = None
-    if "operational_spaces" in files:
-        path = files["operational_spaces"]
-        op_root = root_node(read_xml(path), str(path), "operational_spaces")
-    op = read_operational_set(op_root, links, op_set)
+    links = read_links(_read_root(files["bodies"], "bodies_system"))
+    cables = read_cable_set(_read_root(files["cables"], "cables"), links, cable_set)
+    op_file = files.get("operational_spaces")
+    op = read_operational_set(_read_root(op_file, "operational_spaces") if op_file else None, links, op_set)
     data = {
         "name": name,
         "description": f"CASPR model {name} ({folder.name}), cable set {cables.set_id}",
