@@ -215,7 +215,14 @@ def test_refusals_name_the_file_and_the_problem(tmp_path):
     expect_error(planar_model(file=tmp_path / "none.urdf"), "multibody.file", "no such file")
     broken = tmp_path / "broken.urdf"
     broken.write_text("<robot name='x'><link name='a'></robot>")
+    expect_error(planar_model(file=broken), "multibody.file", "broken.urdf: not well-formed XML at line 1")
+    broken.write_text("<robot name='x'><link name='a'/><joint name='j'/></robot>")
     expect_error(planar_model(file=broken), "multibody.file", "Drake cannot parse")
+    hostile = tmp_path / "hostile.urdf"  # the XML limits of every model input (safe_xml)
+    hostile.write_text('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaa">]><robot name="&a;"/>')
+    expect_error(
+        planar_model(file=hostile), "multibody.file", "hostile.urdf", "entity declarations are refused"
+    )
     floating = tmp_path / "floating.urdf"
     text = PLANAR.read_text()
     start, end = text.index('  <joint name="base_planar"'), text.index('  <joint name="arm_slide"')

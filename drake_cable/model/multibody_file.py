@@ -20,8 +20,9 @@ joints. Conversion (documented in ``models/README.md``):
   damping, friction, limits on velocity/effort and all geometry are ignored; the parsed
   position limits become the user limits q_min/q_max (data for the avoidance only).
 
-Relative paths are relative to the model file; ``package://drake/...`` resolves inside the
-pydrake wheel; ``package://drake_models/...`` (downloaded on first use) is refused, and the
+Relative paths are relative to the model file, and such a file is first read under the limits
+of :mod:`drake_cable.model.safe_xml` (size, encoding, no entities, nesting, element count), as
+every XML model input; ``package://drake/...`` resolves inside the pydrake wheel; ``package://drake_models/...`` (downloaded on first use) is refused, and the
 package is removed from the parser's package map so that nothing the file includes can
 download either.
 """
@@ -38,8 +39,10 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
+from drake_cable.errors import ModelError
 from drake_cable.model.joint_types import AXIS_TYPES, FIXED, refusal
 from drake_cable.model.model_fields import Reader, read_joint, read_segment
+from drake_cable.model.safe_xml import read_xml
 from drake_cable.model.schema import WORLD, BodyFrame, BodySpec
 
 FIELDS = ("file", "model_instance", "joints", "segments")
@@ -73,6 +76,10 @@ def _parse(r: Reader, file: str) -> tuple[MultibodyPlant, list]:
             path = (Path.cwd() if file == "<string>" else Path(file).resolve().parent) / path
         if not path.is_file():
             r.fail("file", f"no such file {path}")
+        try:  # the same limits as every XML model input, before Drake's parser sees the file
+            read_xml(path)
+        except ModelError as exc:
+            r.fail("file", f"{path}: {exc.reason}")
         source = {"file_name": str(path)}
     try:
         instances = parser.AddModels(**source)
