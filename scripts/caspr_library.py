@@ -1,0 +1,213 @@
+"""Import every model of CASPR's public library and write the table docs/caspr_library.md.
+
+    python scripts/caspr_library.py [--library DIR] [--out docs/caspr_library.md]
+
+DIR is CASPR's ``data/model_config`` (its ``models/``, ``indev_models/``, ``test_models/``,
+each with a ``*_list.csv`` of display name, folder, file names); the default is
+``$DRAKE_CABLE_CASPR_LIBRARY/library`` with ``DRAKE_CABLE_CASPR_LIBRARY`` defaulting to
+``/work/shared/reference/caspr_models``. Every listed model is imported with
+:func:`drake_cable.model.caspr.import_caspr_folder` (default cable and operational sets), and
+its row says whether it imported (or the refusal), what loaded (n, m, p, r) and whether the
+start pose is statically feasible (tensions within bounds hold ``q_initial``:
+``minimum_norm_actuation(robot, q_initial) is not None``).
+
+Further columns are functions of the import: :func:`build_table` takes ``columns``, a mapping
+of column title → ``f(report) -> str`` (``report`` an
+:class:`~drake_cable.model.caspr.ImportReport`, ``None`` for a refused model); the default
+fills "runs untuned" with "not run yet".
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import tempfile
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from drake_cable.errors import ModelError
+from drake_cable.model.caspr import ImportReport, import_caspr_folder
+from drake_cable.model.statics import minimum_norm_actuation
+
+DEFAULT_REFERENCE = "/work/shared/reference/caspr_models"
+LISTS = (("models", "public"), ("indev_models", "indev"), ("test_models", "test"))
+REPO = Path(__file__).resolve().parents[1]
+
+Column = Callable[[ImportReport | None], str]
+
+
+def default_library() -> Path:
+    """CASPR's model_config folder: ``$DRAKE_CABLE_CASPR_LIBRARY/library`` (see the module docstring)."""
+    return Path(os.environ.get("DRAKE_CABLE_CASPR_LIBRARY", DEFAULT_REFERENCE)) / "library"
+
+
+@dataclass
+class Entry:
+    """One line of a ``*_list.csv``: ``folder`` as listed, ``found`` where it is (or None)."""
+
+    group: str
+    name: str
+    listed: str
+    found: Path | None
+    note: str = ""
+
+
+@dataclass
+class Row:
+    entry: Entry
+    report: ImportReport | None
+    refusal: str
+    static: bool | None
+
+
+def library_entries(library: Path) -> list[Entry]:
+    """Every model listed in the library's ``*_list.csv`` files, in list order; a folder missing
+    as listed but present under another letter case is found there (and noted)."""
+    entries = []
+    for sub, group in LISTS:
+        base = library / sub
+        for lst in sorted(base.glob("*_list.csv")):
+            with lst.open(newline="") as handle:
+                for line in csv.reader(handle):
+                    if not line or not line[0].strip():
+                        continue
+                    name, listed = line[0].strip(), line[1].strip().strip("/")
+                    path = base / listed
+                    entry = Entry(group, name, f"{sub}/{listed}", path if path.is_dir() else None)
+                    if entry.found is None and path.parent.is_dir():
+                        same = [p for p in path.parent.iterdir() if p.name.lower() == path.name.lower()]
+                        if same:
+                            entry.found = same[0]
+                            entry.note = f"present as `{same[0].name}`: the list's letter case differs"
+                    entries.append(entry)
+    return entries
+
+
+def refusal_kind(reason: str) -> str:
+    """A short category of a refusal, for the counts."""
+    kinds = (
+        ("not an ideal cable", "non-ideal cables (spring, variable stiffness)"),
+        ("screw_base_rotating_pulley", "screw_base_rotating_pulley winches"),
+        (
+            "mass matrix is not positive definite",
+            "mass matrix singular at q_initial (Drake's forward dynamics fails)",
+        ),
+        ("principal moment", "inertia Drake rejects"),
+        ("does not exist", "listed folder missing"),
+    )
+    return next((kind for key, kind in kinds if key in reason), "fault in the file")
+
+
+def import_entry(entry: Entry, out_dir: Path) -> Row:
+    if entry.found is None:
+        return Row(entry, None, f"listed folder {entry.listed} does not exist", None)
+    out = out_dir / (entry.listed.replace("/", "_") + ".yaml")
+    try:
+        report = import_caspr_folder(entry.found, out)
+    except ModelError as exc:
+        return Row(entry, None, str(exc), None)
+    static = minimum_norm_actuation(report.robot, report.robot.q_initial) is not None
+    return Row(entry, report, "", static)
+
+
+def not_run_yet(report: ImportReport | None) -> str:
+    return "not run yet" if report is not None else "—"
+
+
+def _relative(text: str, library: Path) -> str:
+    return text.replace(str(library) + "/", "").replace("|", "\\|").replace("\n", " ")
+
+
+def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir: Path | None = None) -> str:
+    """The markdown page: counts, then one row per listed model (module docstring)."""
+    columns = {"runs untuned": not_run_yet} if columns is None else columns
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = [import_entry(e, out_dir or Path(tmp)) for e in library_entries(library)]
+        extra = [[f(r.report) for f in columns.values()] for r in rows]
+    lines = [
+        "# CASPR's model library through `drake-cable import caspr`",
+        "",
+        "Generated by `python scripts/caspr_library.py` from CASPR's `data/model_config` (public",
+        "repository, XML only, unmodified): every model of `models/`, `indev_models/` and",
+        "`test_models/` as listed in their `*_list.csv`, imported with the default cable and",
+        'operational sets. "loads" is the imported file loaded as a robot; "static" says whether',
+        "tensions within the cable bounds (and free direct actuators) hold `q_initial` at rest.",
+        "Refusals quote the importer's message (`FILE: ELEMENT: reason`, paths relative to the library).",
+        "",
+        "## Counts",
+        "",
+    ]
+    for _, group in LISTS:
+        mine = [r for r in rows if r.entry.group == group]
+        if not mine:
+            continue
+        present = sum(1 for r in mine if r.entry.found is not None and not r.entry.note)
+        cased = sum(1 for r in mine if r.entry.note)
+        loaded = [r for r in mine if r.report is not None]
+        refused = Counter(refusal_kind(r.refusal) for r in mine if r.report is None)
+        static = sum(1 for r in loaded if r.static)
+        lines.append(
+            f"* **{group}** ({len(mine)} listed; {present} present as listed"
+            + (f", {cased} only under another letter case" if cased else "")
+            + f"): **{len(loaded)} imported and loaded**, {len(mine) - len(loaded)} refused"
+            + (" (" + "; ".join(f"{n} {k}" for k, n in refused.most_common()) + ")" if refused else "")
+            + f"; start pose statically feasible for {static} of {len(loaded)}."
+        )
+    total = [r for r in rows if r.report is not None]
+    lines += [
+        f"* all lists: {len(total)} of {len(rows)} imported and loaded, "
+        f"{sum(1 for r in total if r.static)} with a statically feasible start pose.",
+        "",
+        "## Models",
+        "",
+        "| list | model | source folder | import | loads (n, m, p, r) | static at q_initial | "
+        + " | ".join(columns)
+        + " |",
+        "|---|---|---|---|---|---|" + "---|" * len(columns),
+    ]
+    for row, cells in zip(rows, extra):
+        e = row.entry
+        folder = f"`{e.listed}`" + (f", {e.note}" if e.note else "")
+        if row.report is None:
+            status = f"refused: `{_relative(row.refusal, library)}`"
+            loads, static = "—", "—"
+        else:
+            robot = row.report.robot
+            sets = f"cable set `{row.report.cable_set}`, " + (
+                f"op set `{row.report.operational_set}`"
+                if row.report.operational_set
+                else "op space by the importer's rule"
+            )
+            status = f"imported ({sets})"
+            loads = f"yes ({robot.n}, {robot.m}, {robot.p}, {robot.r})"
+            static = "yes" if row.static else "no"
+        lines.append(
+            f"| {e.group} | {e.name} | {folder} | {status} | {loads} | {static} | " + " | ".join(cells) + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--library", type=Path, default=default_library(), help="CASPR's data/model_config folder"
+    )
+    parser.add_argument("--out", type=Path, default=REPO / "docs" / "caspr_library.md")
+    args = parser.parse_args(argv)
+    if not (args.library / "models").is_dir():
+        print(
+            f"caspr_library: no CASPR library at {args.library} (set DRAKE_CABLE_CASPR_LIBRARY)",
+            file=sys.stderr,
+        )
+        return 2
+    args.out.write_text(build_table(args.library))
+    print(f"written: {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
