@@ -196,6 +196,8 @@ def test_a_translating_body_with_an_invalid_inertia_gets_zero_inertia(tmp_path):
         ([link(1, ref="centre")], "links/link_rigid[1]/physical/inertia/@ref", "ref="),
         ([link(1, q_initial="0.1 pi")], "links/link_rigid[1]/joint/@q_initial", "'pi'"),
         ([link(1, q_initial="nan")], "links/link_rigid[1]/joint/@q_initial", "finite"),
+        ([link(1, q_initial="1_0")], "links/link_rigid[1]/joint/@q_initial", "'1_0'"),
+        ([link(1, q_initial="inf")], "links/link_rigid[1]/joint/@q_initial", "finite"),
         (
             [link(1, "S_EULER_XYZ", inertia=(0, 0, 0.2, 0, 0, 0))],
             "links/link_rigid[1]/physical/inertia",

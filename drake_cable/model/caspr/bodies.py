@@ -80,7 +80,7 @@ class Links:
         return self.bodies[link_num - 1]["name"]
 
 
-def _rotation_axes(caspr_type: str, format_type: str, axis: np.ndarray | None) -> list[np.ndarray]:
+def _rotation_axes(format_type: str, axis: np.ndarray | None) -> list[np.ndarray]:
     """The unit rotation axes (joint frame) of a joint's rotational coordinates."""
     return [
         axis if letter is None else _UNIT[letter]
@@ -108,13 +108,13 @@ def _read_joint(node: XmlNode, link_path: str, choices: list[str]) -> tuple[dict
     joint: dict = {"type": jtype}
     axis = None
     if caspr_type in _AXIS_TYPES:
-        axis = node.attribute_vector("axis", 3)
-        if axis is None:
+        given = node.attribute_vector("axis", 3)
+        if given is None:
             node.fail(f"a {caspr_type} joint needs its axis", "axis")
-        if not np.linalg.norm(axis) > 0.0:
+        if not np.linalg.norm(given) > 0.0:
             node.fail("the joint axis must not be zero", "axis")
-        axis = axis / np.linalg.norm(axis)
-        joint["axis"] = node.attribute_vector("axis", 3).tolist()
+        joint["axis"] = given.tolist()  # as given; the format normalises it, as CASPR does
+        axis = given / np.linalg.norm(given)
     elif node.has("axis"):
         node.fail(f"only R_AXIS and P_AXIS joints take an axis ({caspr_type} has fixed axes)", "axis")
     q_initial = node.attribute_vector("q_initial", n)
@@ -138,7 +138,7 @@ def _read_joint(node: XmlNode, link_path: str, choices: list[str]) -> tuple[dict
     joint.update(q_initial=q_initial.tolist(), q_min=q_min.tolist(), q_max=q_max.tolist())
     if actuated == "true":
         joint["actuated"] = True
-    return joint, _rotation_axes(caspr_type, jtype, axis)
+    return joint, _rotation_axes(jtype, axis)
 
 
 def _read_inertia(

@@ -207,7 +207,7 @@ def read_cable_set(root: XmlNode, links: Links, requested: str | None = None) ->
     changes = renamed(display, names)
     if changes:
         choices.append(f"cable names made identifiers: {', '.join(changes)}")
-    if any(c.get("attachment_reference") == "com" for c in (x.element.attrib for x in cables)):
+    if any(c.attribute("attachment_reference") == "com" for c in cables):
         choices.append(
             'attachment_reference="com" locations converted to body points: com_location + location'
         )

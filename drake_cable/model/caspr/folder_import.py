@@ -128,7 +128,9 @@ class _Origins:
             if self.op.path:
                 return CasprImportError(str(self.files["operational_spaces"]), self.op.path, reason)
             return CasprImportError(
-                str(self.files["bodies"]), "links", f"{reason} (the importer's default operational point)"
+                str(self.files["bodies"]),
+                self.links.paths[-1],
+                f"{reason} (the importer's default operational space)",
             )
         if field.startswith("cables"):
             return CasprImportError(str(self.files["cables"]), self.cables.path, reason)

@@ -10,6 +10,7 @@ same tag from 1; a cable or operational set is named by its id:
 from __future__ import annotations
 
 import math
+import re
 import xml.etree.ElementTree as ElementTree
 from typing import NoReturn
 
@@ -23,13 +24,16 @@ class CasprImportError(ModelError):
     and ``reason`` why (a fault in the file, or something the model format cannot express)."""
 
 
+_NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(inf|Inf|INF)$")
+
+
 def parse_number(text: str, *, allow_inf: bool = False) -> float | None:
-    """The float a CASPR number token means, or None (NaN, and ±inf unless allowed, are not)."""
-    try:
-        value = float(text)
-    except ValueError:
+    """The float a CASPR number token means (decimal, optional exponent; ``Inf`` only where
+    allowed), or None."""
+    if not _NUMBER.match(text):
         return None
-    if math.isnan(value) or (math.isinf(value) and not allow_inf):
+    value = float(text)
+    if math.isinf(value) and not allow_inf:
         return None
     return value
 
