@@ -20,10 +20,10 @@ class EmulatedArm:
 
     Attributes:
         emulator: the emulator (a running thread in real time; idle until advanced in lock-step).
-        transport: the controller end, for ``build_diagram(scenario, transport=...)``.
+        transport: the controller end, for ``build_closed_loop(scenario, transport=...)``.
         via: ``"lcm"`` (in-process ``memq://``) or ``"serial"`` (a pseudo-terminal).
         device: the pty's slave path (serial), else "".
-        clock: the lock-step clock for ``build_diagram(..., clock=...)`` (lock-step), else None.
+        clock: the lock-step clock for ``build_closed_loop(..., clock=...)`` (lock-step), else None.
     """
 
     emulator: object
