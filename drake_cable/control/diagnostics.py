@@ -8,12 +8,15 @@ own entries by name (see :class:`~drake_cable.control.avoidance.AvoidanceResult`
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 from pydrake.common.containers import namedview
 
 __all__ = [
     "DIAGNOSTIC_FIELDS",
     "FAILED",
+    "FIELD",
     "INFEASIBLE",
     "NONFINITE",
     "OK",
@@ -49,11 +52,15 @@ TIMING_FIELDS = ("solve_time", "tick_time")
 _NAN_FIELDS = ("manipulability", "delta_min", "joint_limit_margin", "orientation_error")
 
 ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_FIELDS)
+#: The index of each entry (``diag[FIELD.tick_time]``): the controller's tick writes by index,
+#: which costs a fraction of a named view's attribute setter; readers use the named view.
+FIELD = SimpleNamespace(**{name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)})
+
+_FRESH = np.zeros(len(DIAGNOSTIC_FIELDS))
+_FRESH[[getattr(FIELD, name) for name in _NAN_FIELDS]] = np.nan
 
 
-def new_diagnostics() -> ControllerDiagnostics:
-    """A fresh diagnostics vector: zeros, NaN where a term is absent."""
-    view = ControllerDiagnostics(np.zeros(len(DIAGNOSTIC_FIELDS)))
-    for name in _NAN_FIELDS:
-        setattr(view, name, np.nan)
-    return view
+def new_diagnostics() -> np.ndarray:
+    """A fresh diagnostics vector (plain array, indexed by :data:`FIELD`): zeros, NaN where a
+    term is absent."""
+    return _FRESH.copy()

@@ -20,7 +20,7 @@ import numpy as np
 
 from drake_cable.config.controller import ControllerSettings
 from drake_cable.control.avoidance import combine
-from drake_cable.control.diagnostics import FAILED, NONFINITE, OK, STATUS_NAMES, new_diagnostics
+from drake_cable.control.diagnostics import FAILED, FIELD, NONFINITE, OK, STATUS_NAMES, new_diagnostics
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
@@ -114,10 +114,10 @@ class ReactiveLaw:
         terms = robot.tick_terms(q, v, link_segments=self._needs_links)
         b, e = commanded_acceleration(terms, reference, self.kp, self.kd, self.orientation)
         ep = e[self._position_rows]
-        diag.tracking_error = float(np.sqrt(ep @ ep))
+        diag[FIELD.tracking_error] = float(np.sqrt(ep @ ep))
         if self._orientation_rows is not None:
             eo = e[self._orientation_rows]
-            diag.orientation_error = float(np.sqrt(eo @ eo))
+            diag[FIELD.orientation_error] = float(np.sqrt(eo @ eo))
         qdd_T = tracking_target(terms.J, b, self.w_inv, d)
         # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
         # needed for hard rows (each function decides), which saves the finite differences.
@@ -125,12 +125,12 @@ class ReactiveLaw:
         hard_rows = []
         for res in results:  # every term in the same form: its entries, its hard row
             for name, value in res.diagnostics.items():
-                setattr(diag, name, value)
+                diag[getattr(FIELD, name)] = value
             row = res.hard_row(self.period, v)
             if row is not None:
                 hard_rows.append(row)
         qdd_A = combine(results, n, self.form)
-        diag.hard_rows_active = len(hard_rows)
+        diag[FIELD.hard_rows_active] = len(hard_rows)
         self.qp.update(
             M=terms.M,
             B=terms.B,
@@ -146,16 +146,16 @@ class ReactiveLaw:
             hard_rows=hard_rows,
         )
         sol = self.backend.solve(self.qp)
-        diag.solver_flag = sol.exit_flag
-        diag.solve_time = sol.solve_time
-        diag.qp_iterations = sol.iterations
+        diag[FIELD.solver_flag] = sol.exit_flag
+        diag[FIELD.solve_time] = sol.solve_time
+        diag[FIELD.qp_iterations] = sol.iterations
         if sol.status != OK:
             return self._failed(sol.status, sol.reason, diag, t0, nz, results)
         if not np.all(np.isfinite(sol.z)):
             return self._failed(FAILED, f"{self.backend.name}: non-finite solution", diag, t0, nz, results)
-        diag.eom_residual = self.qp.eom_residual(sol.z)
-        diag.tick_time = time.perf_counter() - t0
-        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag[:], results)
+        diag[FIELD.eom_residual] = self.qp.eom_residual(sol.z)
+        diag[FIELD.tick_time] = time.perf_counter() - t0
+        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag, results)
 
     def describe(self, status: int, flag: float) -> str:
         """A failure's reason from its status code and the solver's exit flag."""
@@ -166,8 +166,8 @@ class ReactiveLaw:
         )
 
     def _failed(self, status, reason, diag, t0, nz, results) -> StepResult:
-        diag.status = status
-        diag.tick_time = time.perf_counter() - t0
+        diag[FIELD.status] = status
+        diag[FIELD.tick_time] = time.perf_counter() - t0
         n = self.robot.n
         nan = np.full(nz, np.nan)
-        return StepResult(nan[n:], nan[:n], status, reason, diag[:], results)
+        return StepResult(nan[n:], nan[:n], status, reason, diag, results)
