@@ -11,9 +11,9 @@ import numpy as np
 
 from drake_cable.closed_loop import build_closed_loop
 from drake_cable.config.scenario import Scenario
-from drake_cable.emulator.arm import EmulatorStats
 from drake_cable.emulator.in_process import emulated_arm
 from drake_cable.emulator.process import EmulatorProcess
+from drake_cable.emulator.stats import EmulatorStats
 from drake_cable.errors import HardwareError
 from drake_cable.hardware.transport import open_serial_transport
 from drake_cable.outputs import write_run

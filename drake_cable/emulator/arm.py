@@ -30,7 +30,7 @@ Two clocks:
   arrives redoes the steps after its arrival: the statuses are the same as with step-by-step
   simulation, but a burst of steps costs a fraction of the same steps spread over wake-ups (a
   process woken every millisecond runs with cold caches: each step cost ~4× its isolated time on
-  the development machine). If the process does not get the CPU for longer than ``_MAX_LAG`` the
+  the development machine). If the process does not get the CPU for longer than ``real_time.MAX_LAG`` the
   clock slips instead of catching up in a burst (``EmulatorStats.time_slipped``).
 * **lock-step** (:meth:`ArmEmulator.lockstep_advance`): the arm's time moves only when the
   controller's loop asks (through a :mod:`drake_cable.emulator.lockstep` clock): apply the
@@ -49,80 +49,24 @@ import math
 import select
 import threading
 import time
-from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from drake_cable.config.hardware import EmulatorConfig
+from drake_cable.emulator.arm_statuses import ArmStatuses
 from drake_cable.emulator.physics import ArmPhysics
-from drake_cable.emulator.status_frame import encode_status_frame, status_frame_size
-from drake_cable.hardware.messages import FAULT_TENSION_LIMIT, ArmStatus, CableCommand, status_to_lcm
+from drake_cable.emulator.real_time import POLL_PERIOD, RealTimeServing
+from drake_cable.emulator.stats import EmulatorStats
+from drake_cable.emulator.status_frame import status_frame_size
+from drake_cable.hardware.messages import CableCommand
 from drake_cable.hardware.serial_framing import encode_frame
 from drake_cable.hardware.transport import SerialTransport
 from drake_cable.model.robot import CableRobot, load_robot
 from drake_cable.model.statics import minimum_norm_actuation
-from drake_cable.realtime import quiet_gc
 
-__all__ = ["ArmEmulator", "EmulatorStats"]
+__all__ = ["ArmEmulator"]
 
-_POLL_PERIOD = 0.001  # [s] command polling of links without a file descriptor or event
-_MAX_LAG = 0.01  # [s] largest lag of the simulation behind the wall clock before the clock slips
 _COMMAND_WAIT = 10.0  # [s] lock-step: longest wait for a command the controller says it sent
-
-
-@dataclass
-class EmulatorStats:
-    """Counters of an emulator run.
-
-    ``wake_late_*``: how late the real-time loop woke after a status was due [s] (the scheduler's
-    latency plus the loop's own work), ``status_rate_hz``: statuses sent per second while
-    commands came (from the first command applied to the last; before a controller is there a
-    pty may not take them), else per second of serving.
-    """
-
-    statuses_sent: int = 0
-    statuses_dropped: int = 0
-    statuses_corrupted: int = 0
-    statuses_unsent: int = 0  # the link refused the bytes (e.g. nobody reading a pty)
-    commands_applied: int = 0
-    commands_rejected: int = 0  # stale seq or wrong sizes
-    hold_commands: int = 0
-    watchdog_holds: int = 0  # the arm's own command timeout fired
-    max_stretch: float = 0.0  # max |l(q) − l_w| seen at the status samples [m]
-    max_tension: float = 0.0  # [N]
-    lag_max: float = 0.0  # largest lag of the simulation behind the wall clock [s]
-    time_slipped: float = 0.0  # wall-clock time the arm's clock skipped because it lagged [s]
-    served: float = 0.0  # wall-clock time spent serving [s]
-    cpu_time: float = 0.0  # CPU time of the serving thread [s]
-    status_rate_hz: float = 0.0
-    wake_late_p50: float | None = None
-    wake_late_p99: float | None = None
-    clock: str = "real time"  # or "lock-step"
-    priority: str = "normal"
-    link_error: str = ""
-    _commanded: list = field(default_factory=lambda: [None, None], repr=False)  # (t, sent) first, last
-    _wake_late: collections.deque = field(
-        default_factory=lambda: collections.deque(maxlen=100_000), repr=False
-    )
-
-    def finish(self) -> None:
-        """Fill in the derived figures (rate, wake-up percentiles)."""
-        first, last = self._commanded
-        if first is not None and last is not None and last[0] > first[0]:
-            self.status_rate_hz = (last[1] - first[1]) / (last[0] - first[0])
-        elif self.served > 0:
-            self.status_rate_hz = self.statuses_sent / self.served
-        if self._wake_late:
-            late = np.asarray(self._wake_late)
-            self.wake_late_p50 = float(np.percentile(late, 50))
-            self.wake_late_p99 = float(np.percentile(late, 99))
-
-    def as_dict(self) -> dict:
-        """Plain data (JSON-ready), without the raw wake-up records."""
-        out = asdict(self)
-        out.pop("_wake_late", None)
-        out.pop("_commanded", None)
-        return {k: (float(v) if isinstance(v, np.floating) else v) for k, v in out.items()}
 
 
 def _transport_fd(transport) -> int | None:
@@ -140,7 +84,7 @@ def _transport_fd(transport) -> int | None:
         return None
 
 
-class ArmEmulator:
+class ArmEmulator(ArmStatuses, RealTimeServing):
     """The arm side of the link over ``transport`` (see the module docstring).
 
     Args:
@@ -344,142 +288,6 @@ class ArmEmulator:
         else:
             self._check_own_watchdog(now)
 
-    # ------------------------------------------------------------------ status
-
-    @staticmethod
-    def _quantise(values: np.ndarray, step: float) -> np.ndarray:
-        return values if step <= 0 else np.round(values / step) * step
-
-    def _sample_for_status(self):
-        """The current sample, counted in the statistics and the true history."""
-        future = self._future
-        sample = future[self._k_now][1] if future and self._k_now in future else self.physics.sample()
-        stats = self.stats
-        stats.max_stretch = max(stats.max_stretch, float(np.abs(sample.stretch).max()))
-        stats.max_tension = max(stats.max_tension, float(sample.tensions.max()))
-        with self._lock:
-            self.history.append((sample.t, sample.q, sample.winch_lengths))
-        return sample
-
-    def _status_of(self, sample, seq: int) -> ArmStatus:
-        cfg = self.config
-        return ArmStatus.trusted(  # the arm's own numbers: finite, of the right sizes
-            utime=int(round(sample.t * 1e6)),
-            seq=seq,
-            command_seq=self._last_command_seq,
-            lengths=self._quantise(sample.winch_lengths, cfg.length_resolution),
-            joint_positions=self._quantise(sample.q[self._actuated], cfg.joint_resolution),
-            tensions=sample.tensions if cfg.load_cells else None,
-            fault=FAULT_TENSION_LIMIT if sample.tensions.max() >= cfg.tension_limit else 0,
-        )
-
-    def _frame_of(self, sample, seq: int) -> bytes:
-        """The serial frame of a status (the compiled fast path, same bytes as ``encode_frame``)."""
-        cfg = self.config
-        n = encode_status_frame(
-            self._frame,
-            utime=int(round(sample.t * 1e6)),
-            seq=seq,
-            command_seq=self._last_command_seq,
-            lengths=sample.winch_lengths,
-            length_resolution=cfg.length_resolution,
-            joint_positions=sample.q[self._actuated],
-            joint_resolution=cfg.joint_resolution,
-            tensions=sample.tensions if cfg.load_cells else None,
-            fault=FAULT_TENSION_LIMIT if sample.tensions.max() >= cfg.tension_limit else 0,
-        )
-        return self._frame[:n].tobytes()
-
-    def _new_status(self):
-        """The next status of the current state: frame bytes on a serial link, else an
-        :class:`ArmStatus`; its seq is taken."""
-        sample = self._sample_for_status()
-        seq = self._status_seq
-        self._status_seq += 1
-        return self._frame_of(sample, seq) if self._port is not None else self._status_of(sample, seq)
-
-    def make_status(self) -> ArmStatus:
-        """The status of the current state (without sending it); takes the next seq."""
-        sample = self._sample_for_status()
-        seq = self._status_seq
-        self._status_seq += 1
-        return self._status_of(sample, seq)
-
-    def _corrupted_send(self, status) -> None:
-        """Send a status damaged: serial frames get one payload byte flipped (the CRC fails), LCM
-        messages are truncated (they do not decode)."""
-        transport = self.transport
-        inner = getattr(transport, "inner", transport)
-        lock = getattr(transport, "lock", None)
-        if self._port is not None:
-            frame = bytearray(status)
-            i = int(self._rng.integers(6, len(frame) - 2))
-            frame[i] ^= 0xFF
-            self._port.write(bytes(frame))
-        else:
-            data = status_to_lcm(status).encode()
-            cut = int(self._rng.integers(9, len(data)))
-            if lock is not None:
-                with lock:
-                    inner.lcm.Publish(inner.send_channel, data[:cut])
-            else:
-                inner.lcm.Publish(inner.send_channel, data[:cut])
-
-    def _emit(self, kind: str, status) -> bool:
-        """Send a status (frame bytes or :class:`ArmStatus`, see :meth:`_next_status`)."""
-        try:
-            if kind == "corrupt":
-                self._corrupted_send(status)
-                self.stats.statuses_corrupted += 1
-            elif self._port is not None:
-                self._port.write(status)
-                self.stats.statuses_sent += 1
-            else:
-                self.transport.send(status)
-                self.stats.statuses_sent += 1
-            return True
-        except (TimeoutError, BlockingIOError):
-            self.stats.statuses_unsent += 1
-        except Exception as exc:  # noqa: BLE001 - the controller side went away: keep emulating
-            self.stats.statuses_unsent += 1
-            self.stats.link_error = f"send: {type(exc).__name__}: {exc}"
-        return False
-
-    def _answering(self, now: float) -> bool:
-        cfg = self.config
-        if (
-            cfg.stop_after > 0
-            and self._first_command_time is not None
-            and now >= self._first_command_time + cfg.stop_after
-        ):
-            self._stopped_answering = True
-        return not self._stopped_answering
-
-    def _status_tick(self, now: float) -> None:
-        """One regular status, with the fault injection."""
-        cfg = self.config
-        status = self._new_status()
-        if not self._answering(now):
-            self.stats.statuses_dropped += 1
-            return
-        if cfg.drop_probability > 0 and self._rng.random() < cfg.drop_probability:
-            self.stats.statuses_dropped += 1
-            return
-        kind = (
-            "corrupt"
-            if cfg.corrupt_probability > 0 and self._rng.random() < cfg.corrupt_probability
-            else "ok"
-        )
-        if cfg.added_delay > 0:
-            self._delayed.append((now + cfg.added_delay, kind, status))
-        else:
-            self._emit(kind, status)
-
-    def _flush_delayed(self, now: float) -> None:
-        while self._delayed and self._delayed[0][0] <= now:
-            _, kind, status = self._delayed.popleft()
-            self._emit(kind, status)
-
     # ------------------------------------------------------------------ scripted use
 
     def advance_to(self, t: float) -> None:
@@ -549,100 +357,6 @@ class ArmEmulator:
             return None
         return seq
 
-    # ------------------------------------------------------------------ real time
-
-    def serve(self, duration: float | None = None, *, stop_fds: tuple = ()) -> EmulatorStats:
-        """Emulate in the calling thread, in real time, until :meth:`stop`, ``duration`` [s], or
-        one of ``stop_fds`` becomes readable (e.g. a parent's lifeline).
-
-        The loop wakes at each status time and when a command arrives; it then simulates up to the
-        current time (whole steps), applies the newest command and sends the status that is due.
-        The cyclic garbage collector runs only young collections, once a second.
-        """
-        with quiet_gc():
-            return self._serve(duration, tuple(stop_fds))
-
-    def _simulate_ahead(self, k_now: int) -> None:
-        """Real time: make sure the state of step ``k_now`` is known; when it is not (the steps
-        simulated ahead are used up, or a command changed the current one), simulate ahead in one
-        burst under the current command, up to k_now + horizon. Forget the steps before k_now."""
-        physics, future = self.physics, self._future
-        if k_now in future and (future[k_now][0].command is physics.command) and len(future) > 1:
-            for step in [s for s in future if s < k_now]:
-                del future[step]
-            return
-        if k_now in future:
-            physics.restore(future[k_now][0]) if physics.steps != k_now else None
-        else:
-            last = max(future) if future else None
-            if last is not None and last <= k_now:
-                physics.restore(future[last][0])
-            while physics.steps < k_now:
-                physics.step()
-        future.clear()
-        future[k_now] = (physics.state(), physics.sample())
-        while physics.steps < k_now + self._horizon:
-            physics.step()
-            future[physics.steps] = (physics.state(), physics.sample())
-
-    def _serve(self, duration: float | None, stop_fds: tuple) -> EmulatorStats:
-        period = self._status_period
-        h = self.physics.h
-        self._stop.clear()
-        t0 = time.monotonic()
-        wall0, cpu0 = t0, time.thread_time()
-        next_status = 0.0
-        next_gc = t0 + 1.0
-        stats = self.stats
-        stats.clock = "real time"
-        late = stats._wake_late
-        self._future = {}
-        try:
-            while not self._stop.is_set():
-                now = time.monotonic() - t0
-                if duration is not None and now >= duration:
-                    break
-                if time.monotonic() >= next_gc:  # a young collection takes well under a millisecond
-                    quiet_gc.young()
-                    next_gc += 1.0
-                behind = now - (max(self._future) * h if self._future else self.physics.time)
-                stats.lag_max = max(stats.lag_max, behind)
-                if behind > _MAX_LAG:
-                    t0 += behind - _MAX_LAG
-                    stats.time_slipped += behind - _MAX_LAG
-                    now -= behind - _MAX_LAG
-                self._k_now = k_now = math.floor(now / h + 1e-9)
-                self._simulate_ahead(k_now)
-                self._poll_commands(now)  # a new command: the steps ahead of k_now are redone
-                self._simulate_ahead(k_now)
-                if now >= next_status:
-                    late.append(now - next_status)
-                    self._status_tick(now)
-                    next_status += period
-                    if next_status <= now:  # fell behind: skip the missed samples
-                        next_status = now + period
-                self._flush_delayed(now)
-                # Sleep until the next status; a command wakes the loop early (file descriptor or
-                # the in-process link's event), other links are polled every millisecond.
-                wake = next_status
-                if self._fd is None and self._incoming is None:
-                    wake = min(wake, now + _POLL_PERIOD)
-                if self._delayed:
-                    wake = min(wake, self._delayed[0][0])
-                timeout = max(0.0, wake - (time.monotonic() - t0))
-                if self._wait(timeout, stop_fds):  # also when behind: the stop fds are always seen
-                    break
-                stats.served = time.monotonic() - wall0
-                stats.cpu_time = time.thread_time() - cpu0
-        finally:
-            if self._future and self._k_now in self._future:  # the arm is where the clock is
-                self.physics.restore(self._future[self._k_now][0])
-            self._future = None
-        stats.served = time.monotonic() - wall0
-        stats.cpu_time = time.thread_time() - cpu0
-        stats.finish()
-        return stats
-
     def _wait(self, timeout: float, stop_fds: tuple = ()) -> bool:
         """Sleep ≤ ``timeout`` [s], waking early when a command arrives (file descriptor readable,
         or the in-process link's ``incoming`` event). Returns True if a stop fd became readable."""
@@ -656,7 +370,7 @@ class ArmEmulator:
         fds = ([self._fd] if self._fd is not None else []) + list(stop_fds)
         try:
             readable, _, _ = select.select(
-                fds, [], [], timeout if self._incoming is None else min(timeout, _POLL_PERIOD)
+                fds, [], [], timeout if self._incoming is None else min(timeout, POLL_PERIOD)
             )
         except (OSError, ValueError):
             readable = None
@@ -674,22 +388,10 @@ class ArmEmulator:
         except Exception:  # noqa: BLE001
             return 0
 
-    def start(self) -> ArmEmulator:
-        """Run :meth:`serve` in a daemon thread of this process; returns self."""
-        if self._thread is not None and self._thread.is_alive():
-            raise RuntimeError("the emulator is already running")
-        self._thread = threading.Thread(target=self.serve, name="drake-cable-arm-emulator", daemon=True)
-        self._thread.start()
-        return self
-
     @property
     def stopped(self) -> bool:
         """Whether :meth:`stop` was called (the arm no longer answers)."""
         return self._stop.is_set()
-
-    @property
-    def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
 
     def stop(self, timeout: float = 2.0) -> None:
         """Stop emulating (the thread, if any, is joined); the arm stops answering."""
