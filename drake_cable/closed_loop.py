@@ -2,6 +2,11 @@
 station's measurements fed back (the simulated true state, or cable lengths and encoders through
 the forward-kinematics estimator), plus per-tick loggers.
 
+Before anything is simulated the start pose is checked (simulation mode, :func:`preflight`):
+if no actuation within its bounds (f_min ≤ f ≤ f_max, the joint efforts' limits) holds q0 at
+rest, the diagram records the named failure ``infeasible start pose`` and the run loop reports it
+as the run's outcome without a tick.
+
 ``build_closed_loop(scenario)`` returns a :class:`CableRobotDiagram` that holds the systems, a
 :class:`~pydrake.systems.analysis.Simulator` configured as the scenario says, and a saved initial
 context, so that many runs (ILC rollouts) reuse one diagram: reset with
@@ -11,6 +16,7 @@ context, so that many runs (ILC rollouts) reuse one diagram: reset with
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -20,14 +26,17 @@ from pydrake.systems.primitives import LogVectorOutput
 from drake_cable.config.scenario import Scenario
 from drake_cable.errors import ScenarioError
 from drake_cable.model.robot import CableRobot, load_robot
-from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.model.statics import minimum_norm_actuation, static_imbalance
 from drake_cable.station import Station, make_station
 from drake_cable.systems.controller import ReactiveController
 from drake_cable.systems.estimator import ForwardKinematicsEstimator
 from drake_cable.systems.reference_source import TrajectorySource
 from drake_cable.trajectories import Trajectory, make_trajectory
 
-__all__ = ["CableRobotDiagram", "build_closed_loop", "initial_configuration"]
+__all__ = ["INFEASIBLE_START", "CableRobotDiagram", "build_closed_loop", "initial_configuration", "preflight"]
+
+#: The name that starts the failure reason of a run whose start pose cannot be held.
+INFEASIBLE_START = "infeasible start pose"
 
 
 @dataclass
@@ -45,6 +54,7 @@ class CableRobotDiagram:
             saw, model order), ``actuation``, ``diagnostics``, and ``estimator`` with an estimator;
             hardware adds ``hardware_status``, ``measured_lengths``, ``measured_tensions``,
             ``commanded_lengths``.
+        preflight_failure: the reason the run cannot start (see :func:`preflight`), or None.
     """
 
     scenario: Scenario
@@ -59,6 +69,7 @@ class CableRobotDiagram:
     loggers: dict
     initial_context: object
     estimator: ForwardKinematicsEstimator | None = None
+    preflight_failure: str | None = None
 
     @property
     def period(self) -> float:
@@ -101,11 +112,26 @@ def initial_configuration(scenario: Scenario, robot: CableRobot) -> np.ndarray:
     return q0
 
 
-def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory):
+def preflight(robot: CableRobot, q0: np.ndarray, a0: np.ndarray | None) -> str | None:
+    """The reason a simulated run cannot start, or None: ``a0`` is the minimum-norm static
+    actuation at q0 (:func:`~drake_cable.model.statics.minimum_norm_actuation`), None when no
+    a_min ≤ a ≤ a_max gives B(q0) a = G(q0), the static equilibrium at rest."""
+    if a0 is not None:
+        return None
+    cables = f"{robot.m} cables within [f_min, f_max]" if robot.m else "no cables"
+    motors = f" and {robot.p} joint efforts within their limits" if robot.p else ""
+    return (
+        f"{INFEASIBLE_START}: no actuation ({cables}{motors}) holds q_initial = "
+        f"{np.round(q0, 6).tolist()} at rest (static equilibrium B(q) a = G(q)); the best bounded "
+        f"actuation leaves {static_imbalance(robot, q0):.3g} N (N·m) unbalanced. Choose another "
+        "q_initial (e.g. with `drake-cable describe ROBOT --q ...`) or widen the bounds"
+    )
+
+
+def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory, a0):
     """The reactive controller (warmed up by one tick at q0) and the reference source."""
-    a0 = minimum_norm_actuation(robot, q0)
     try:
-        controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0)
+        controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0, q0)
     except ValueError as exc:
         raise ScenarioError(f"{scenario.source or scenario.name}: controller: {exc}") from None
     controller.set_name("controller")
@@ -145,9 +171,11 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
     """
     robot = load_robot(scenario.robot_path())
     q0 = initial_configuration(scenario, robot)
-    trajectory = make_trajectory(scenario.trajectory, robot, q0)
+    base_dir = Path(scenario.source).parent if scenario.source else None
+    trajectory = make_trajectory(scenario.trajectory, robot, q0, base_dir)
+    a0 = minimum_norm_actuation(robot, q0)
     builder = DiagramBuilder()
-    controller, source = _controller(builder, scenario, robot, q0, trajectory)
+    controller, source = _controller(builder, scenario, robot, q0, trajectory, a0)
     period = controller.period
     station = make_station(scenario, robot, q0, transport=transport, lcm=lcm, clock=clock)
     builder.AddSystem(station.diagram)
@@ -210,6 +238,7 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
         loggers=loggers,
         initial_context=context.Clone(),
         estimator=estimator,
+        preflight_failure=None if hardware else preflight(robot, q0, a0),
     )
     built.reset()
     return built

@@ -1,7 +1,8 @@
 """One run loop for both stations: advance tick by tick, detect failures, record the trace.
 
-A run **fails** (it never crashes) when the controller reports an infeasible QP, a solver
-failure or a non-finite input; when the state becomes non-finite or the simulator raises; when
+A run **fails** (it never crashes) before its first tick when its start pose has no feasible
+actuation (``infeasible start pose``, :func:`~drake_cable.closed_loop.preflight`); and when the
+controller reports an infeasible QP, a solver failure or a non-finite input; when the state becomes non-finite or the simulator raises; when
 ‖e‖ (position) exceeds ``simulation.max_tracking_error``; when the closest cable-link distance
 drops below the interference hard limit (the paper "stopped the system once encountered"); or,
 with an estimator, when forward kinematics does not converge. The failure time and reason are
@@ -131,6 +132,8 @@ def simulate(
     else:
         state = session.state
     failure_reason, failure_time = None, None
+    if built.preflight_failure is not None:  # the start pose cannot be held: no tick is run
+        failure_reason, failure_time = built.preflight_failure, 0.0
     bar = None
     wall0 = time.perf_counter()
     try:

@@ -19,6 +19,7 @@ __all__ = [
     "InterferenceSettings",
     "JointLimitSettings",
     "ManipulabilitySettings",
+    "NullSpaceSettings",
 ]
 
 #: QP backends (:mod:`drake_cable.control.solvers` implements each).
@@ -153,6 +154,44 @@ class JointLimitSettings:
 
 
 @dataclass
+class NullSpaceSettings:
+    """Settings of the null-space damping / posture term (ours; the paper has none, see
+    :mod:`drake_cable.control.null_space` for the math and docs/choices.md for the defaults).
+
+    The term adds γ‖N (q̈ − q̈_P)‖² to the reactive QP's cost, N = I − J_W⁺J, with
+    q̈_P = −(κ_d/T_s) q̇ − (κ_p/T_s²)(q − q_P): it damps the self-motion the task leaves free and
+    pulls it towards a posture, without acting on the task.
+
+    Attributes:
+        weight: γ ≥ 0, its weight in the cost (0: the term is off, the paper's QP unchanged).
+        damping: κ_d ≥ 0, the share of the self-motion velocity the target removes per tick
+            (1: all of it, as the −q̇/T_s of the paper's avoiding acceleration).
+        stiffness: κ_p ≥ 0, the share of the posture error the target closes per tick² (0: pure
+            damping, no posture).
+        posture: q_P (model order, one entry per joint), or None for the run's start pose.
+    """
+
+    weight: float = 0.0
+    damping: float = 1.0
+    stiffness: float = 0.0
+    posture: list[float] | None = None
+
+    def problems(self) -> Problems:
+        out: Problems = []
+        for name in ("weight", "damping", "stiffness"):
+            reason = finite(getattr(self, name), 0.0, _GAIN_MAX)
+            if reason:
+                out.append((name, reason))
+        if self.posture is not None:
+            reason = finite_list(self.posture, None, -1e6, 1e6)
+            if reason is None and not self.posture:
+                reason = "must have one entry per joint (or null for the start pose)"
+            if reason:
+                out.append(("posture", reason))
+        return out
+
+
+@dataclass
 class ControllerSettings:
     """Settings of the reactive controller (TCST 2023 Table III gives rate, K_p, K_d, α, β).
 
@@ -168,6 +207,10 @@ class ControllerSettings:
         avoidance_form: ``paper`` (q̈_a = (k₁∇hᵀ − q̇)/T_s, q̈_A = Σ w_i q̈_a,i) or ``caspr``
             (k₁(∇hᵀ − q̇)/T_s, the sum divided by n), see :mod:`drake_cable.control.avoidance`.
         manipulability, interference, joint_limits: the avoidance functions.
+        null_space: the null-space damping / posture term (off unless its weight is > 0).
+        pseudoinverse_damping: δ ≥ 0 of the damped pseudo-inverse in the tracking target,
+            J_W⁺ = W_q⁻¹Jᵀ(J W_q⁻¹Jᵀ + λ²I)⁻¹ with λ² = δ² tr(J W_q⁻¹Jᵀ)/r (δ relative to the
+            RMS singular value of J W_q^{-1/2}); 0 (default): the paper's exact inverse.
     """
 
     rate_hz: float = 100.0
@@ -182,6 +225,8 @@ class ControllerSettings:
     manipulability: ManipulabilitySettings = field(default_factory=ManipulabilitySettings)
     interference: InterferenceSettings = field(default_factory=InterferenceSettings)
     joint_limits: JointLimitSettings = field(default_factory=JointLimitSettings)
+    null_space: NullSpaceSettings = field(default_factory=NullSpaceSettings)
+    pseudoinverse_damping: float = 0.0
 
     @property
     def period(self) -> float:
@@ -221,6 +266,9 @@ class ControllerSettings:
             reason = one_of(getattr(self, name), names, name.replace("_", " "))
             if reason:
                 out.append((name, reason))
-        for section in ("manipulability", "interference", "joint_limits"):
+        reason = finite(self.pseudoinverse_damping, 0.0, 1e3)
+        if reason:
+            out.append(("pseudoinverse_damping", reason))
+        for section in ("manipulability", "interference", "joint_limits", "null_space"):
             out += [(f"{section}.{f}", r) for f, r in getattr(self, section).problems()]
         return out

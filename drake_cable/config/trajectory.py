@@ -8,10 +8,23 @@ from dataclasses import dataclass, field
 
 from drake_cable.config.checks import Problems, finite, finite_list, integer, one_of, positive
 
-__all__ = ["MAX_DURATION", "SHAPES", "OrientationConfig", "TrajectoryConfig"]
+__all__ = ["FRAMES", "MAX_DURATION", "SHAPES", "OrientationConfig", "TrajectoryConfig"]
 
 #: The reference shapes (:func:`drake_cable.trajectories.make_trajectory` builds each).
-SHAPES = ("star", "rose", "cylinder_sine", "spherical_helix", "toroidal", "rectangular", "waypoints", "hold")
+SHAPES = (
+    "star",
+    "rose",
+    "cylinder_sine",
+    "spherical_helix",
+    "circle",
+    "toroidal",
+    "rectangular",
+    "waypoints",
+    "csv",
+    "hold",
+)
+#: How way points and CSV samples are given: offsets from the start, or world positions.
+FRAMES = ("start", "world")
 #: Longest run or trajectory [s] (a day).
 MAX_DURATION = 86_400.0
 _SIZE_MAX = 1e3  # [m] largest size of a path
@@ -52,8 +65,13 @@ class TrajectoryConfig:
     """The reference trajectory; it always starts at the robot's x0 = s2(q_initial).
 
     ``shape`` selects the path (formulas in docs/trajectories.md); unset parameters take the
-    shape's defaults. ``vertices`` (star) and ``points`` (waypoints) are offsets from x0: 2-D
-    plane coordinates for the star, 3-D world offsets for way points. Sizes in m, durations in s.
+    shape's defaults. ``vertices`` (star) are 2-D plane offsets from x0. Sizes in m, durations in s.
+
+    A user's own trajectory (:mod:`drake_cable.trajectories.samples`): ``waypoints`` take
+    ``points`` (rows of x, y, z or x, y, z, roll, pitch, yaw after the start) and
+    ``segment_durations``; ``csv`` takes ``file`` (columns t, x, y, z[, roll, pitch, yaw], a path
+    relative to the scenario file). ``frame``: ``start`` (offsets from x0, the default) or
+    ``world``. For both, ``duration`` must be the data's last time.
     """
 
     shape: str = "star"
@@ -73,6 +91,8 @@ class TrajectoryConfig:
     vertices: list[list[float]] | None = None
     points: list[list[float]] | None = None
     segment_durations: list[float] | None = None
+    file: str | None = None
+    frame: str = "start"
     orientation: OrientationConfig = field(default_factory=OrientationConfig)
 
     def problems(self) -> Problems:
@@ -102,15 +122,18 @@ class TrajectoryConfig:
         reason = positive(self.scale, _SIZE_MAX)
         if reason:
             out.append(("scale", reason))
-        for name, width in (("vertices", 2), ("points", 3)):
+        for name, widths in (("vertices", (2,)), ("points", (3, 6))):
             rows = getattr(self, name)
             if rows is not None:
                 if not isinstance(rows, list) or not rows:
                     out.append((name, "must be a non-empty list of points"))
                     continue
+                width = len(rows[0]) if isinstance(rows[0], list) and len(rows[0]) in widths else widths[0]
                 for i, row in enumerate(rows):
                     reason = finite_list(row, width, -_SIZE_MAX, _SIZE_MAX)
                     if reason:
+                        if len(widths) > 1:
+                            reason += " (every row x, y, z, or every row x, y, z, roll, pitch, yaw)"
                         out.append((f"{name}[{i}]", reason))
                         break
         if self.segment_durations is not None:
@@ -120,6 +143,11 @@ class TrajectoryConfig:
             if reason:
                 out.append(("segment_durations", reason))
         if self.shape == "waypoints" and (not self.points or not self.segment_durations):
-            out.append(("points", "waypoints need 'points' (offsets from x0) and 'segment_durations'"))
+            out.append(("points", "waypoints need 'points' (after the start) and 'segment_durations'"))
+        if self.shape == "csv" and not (isinstance(self.file, str) and self.file):
+            out.append(("file", "shape csv needs 'file', a CSV of t, x, y, z[, roll, pitch, yaw]"))
+        reason = one_of(self.frame, FRAMES, "frame")
+        if reason:
+            out.append(("frame", reason))
         out += [(f"orientation.{f}", r) for f, r in self.orientation.problems()]
         return out

@@ -5,6 +5,10 @@ g_f = aᵀ W_a a, g_a = ‖q̈ − q̈_A‖², i.e. (up to a constant, halved)
 
     ½ zᵀ H z + cᵀ z,  H = blkdiag((1 + β) I_n, α W_a),  c = [−(q̈_T + β q̈_A); 0].
 
+Further cost terms (``costs``: the null-space term of :mod:`~drake_cable.control.null_space`)
+add their Hessian γ NᵀN to the q̈ block of H and their gradient to c; without any, H and c are
+exactly the above.
+
 Constraints: the EoM M q̈ − B a = −C − G (n rows), bounds a_min ≤ a ≤ a_max (q̈ free), and
 ``max_hard_rows`` general rows lb ≤ A_in z ≤ ub for the avoidance functions' hard rows
 (∇h T_s q̈ ≥ ε − ∇h q̇; an unused row is 0 with lb = −∞).
@@ -45,6 +49,7 @@ class ReactiveQP:
         self.ub_in = np.full(max_hard_rows, np.inf)
         self.active = np.zeros(max_hard_rows, dtype=bool)
         self._diag = np.arange(n)
+        self._dense_qq = False  # the q̈ block holds off-diagonal entries from cost terms
         # The program: built once, bindings kept and updated in place.
         self.program = MathematicalProgram()
         self.z = self.program.NewContinuousVariables(nz, "z")
@@ -58,7 +63,9 @@ class ReactiveQP:
         )
         self._program_stale = True
 
-    def update(self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows) -> None:
+    def update(
+        self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows, costs=()
+    ) -> None:
         """Write one tick's data.
 
         Args:
@@ -68,12 +75,22 @@ class ReactiveQP:
             alpha, beta: the cost weights α > 0, β ≥ 0.
             W_a (na,): diagonal of the actuation weight.
             hard_rows: list of (row (n,), lower bound) for ∇h T_s q̈ ≥ lower (at most max_hard_rows).
+            costs: further cost terms on q̈, each with ``hessian()`` (n, n) and ``gradient(H)`` (n,)
+                (e.g. :class:`~drake_cable.control.null_space.NullSpaceCost`).
         """
         n = self.n
         H = self.H
+        if self._dense_qq:
+            H[:n, :n] = 0.0
+            self._dense_qq = False
         H[self._diag, self._diag] = 1.0 + beta
         H[n:, n:] = np.diag(alpha * W_a)
         self.c[:n] = -(qdd_T + beta * qdd_A)
+        for term in costs:
+            Hk = term.hessian()
+            H[:n, :n] += Hk
+            self.c[:n] += term.gradient(Hk)
+            self._dense_qq = True
         self.A_eq[:, :n] = M
         self.A_eq[:, n:] = -B
         self.b_eq[:] = -(C + G)

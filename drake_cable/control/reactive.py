@@ -6,10 +6,16 @@ Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, 
 1. model terms at (q, q̇) from one context update (``CableRobot.tick_terms``);
 2. tracking: e, b and q̈_T (:mod:`~drake_cable.control.tracking`);
 3. avoidance: each function's q̈_a, weight and hard row; q̈_A = Σ w_i q̈_a,i;
-4. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
+4. further cost terms: the null-space damping / posture term when its weight is > 0
+   (:mod:`~drake_cable.control.null_space`);
+5. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
    (:mod:`~drake_cable.control.solvers`).
 
 A failed solve or a non-finite input is reported (status and reason), never raised.
+
+The manipulability term needs cable-driven coordinates (K(q) is a property of their cable
+Jacobian): on a robot with none (no cables, or every joint motor-driven, p = n) it is left out
+and :attr:`ReactiveLaw.notes` says so; such a robot runs on its joint efforts alone.
 """
 
 import math
@@ -24,6 +30,7 @@ from drake_cable.control.diagnostics import FAILED, NONFINITE, OK, STATUS_NAMES,
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
+from drake_cable.control.null_space import NullSpaceDamping
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
 from drake_cable.control.tracking import commanded_acceleration, tracking_target
@@ -53,9 +60,14 @@ class StepResult:
 
 
 class ReactiveLaw:
-    """The reactive controller's tick, for one robot and one settings object."""
+    """The reactive controller's tick, for one robot and one settings object.
 
-    def __init__(self, robot, settings: ControllerSettings):
+    ``posture``: the null-space term's q_P when its settings give none (the run's start pose;
+    default the model's q_initial). ``notes``: terms left out because the robot has no use for
+    them (e.g. manipulability without cable-driven coordinates).
+    """
+
+    def __init__(self, robot, settings: ControllerSettings, posture=None):
         self.robot = robot
         self.settings = settings
         problems = settings.problems()
@@ -90,9 +102,26 @@ class ReactiveLaw:
             )
         if settings.joint_limits.enabled:
             self.avoidances.append(JointLimitAvoidance(robot, settings.joint_limits, self.period, self.form))
+        self.notes = []
         if settings.manipulability.enabled:  # last: its finite differences move the context
-            self.avoidances.append(
-                ManipulabilityAvoidance(robot, settings.manipulability, self.period, self.form)
+            if robot.m == 0 or len(robot.cable_driven_coordinates) == 0:
+                what = (
+                    "no cables"
+                    if robot.m == 0
+                    else "no cable-driven coordinates (every joint is motor-driven)"
+                )
+                self.notes.append(f"manipulability: left out, {robot.name} has {what}, so K(q) is undefined")
+            else:
+                self.avoidances.append(
+                    ManipulabilityAvoidance(robot, settings.manipulability, self.period, self.form)
+                )
+        self.pinv_damping = settings.pseudoinverse_damping
+        self.costs = []
+        if settings.null_space.weight > 0.0:
+            self.costs.append(
+                NullSpaceDamping(
+                    robot, settings.null_space, self.period, self.w_inv, posture, self.pinv_damping
+                )
             )
         self._needs_links = settings.interference.enabled
         self.qp = ReactiveQP(robot.n, na, len(self.avoidances))
@@ -118,7 +147,7 @@ class ReactiveLaw:
         if self._orientation_rows is not None:
             eo = e[self._orientation_rows]
             diag.orientation_error = float(np.sqrt(eo @ eo))
-        qdd_T = tracking_target(terms.J, b, self.w_inv, d)
+        qdd_T = tracking_target(terms.J, b, self.w_inv, d, self.pinv_damping)
         # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
         # needed for hard rows (each function decides), which saves the finite differences.
         results = [f.evaluate(terms, need_gradient=beta > 0.0) for f in self.avoidances]
@@ -130,6 +159,7 @@ class ReactiveLaw:
             if row is not None:
                 hard_rows.append(row)
         qdd_A = combine(results, n, self.form)
+        costs = [term.evaluate(terms) for term in self.costs]
         diag.hard_rows_active = len(hard_rows)
         self.qp.update(
             M=terms.M,
@@ -144,6 +174,7 @@ class ReactiveLaw:
             beta=beta,
             W_a=self.w_a,
             hard_rows=hard_rows,
+            costs=costs,
         )
         sol = self.backend.solve(self.qp)
         diag.solver_flag = sol.exit_flag

@@ -3,6 +3,12 @@
     e = x_d − x,   b = ẍ_d − J̇q̇ + K_d ė + K_p e                        (eq. for b)
     q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b,   J_W⁺ = W_q⁻¹ Jᵀ (J W_q⁻¹ Jᵀ)⁻¹    (eqs. for q̈_c, q̈_cN)
 
+**Damped pseudo-inverse** (``ControllerSettings.pseudoinverse_damping`` δ > 0; ours, 0 in the
+paper's scenarios): J_W⁺ = W_q⁻¹Jᵀ(J W_q⁻¹Jᵀ + λ²I)⁻¹ with λ² = δ² tr(J W_q⁻¹Jᵀ)/r, the damped
+least squares of Nakamura & Hanafusa / Wampler. Near a singular pose (a straight arm whose tip
+cannot move along itself) the exact inverse turns a small error along the lost direction into
+huge joint accelerations; the damped one gives up that direction smoothly instead.
+
 The orientation rows of x (roll, pitch, yaw, R = Rz·Ry·Rx) use rotation matrices, never
 differences of Euler angles: e_o = log(R_d Rᵀ)^∨, the rotation vector taking the current
 orientation R to the desired R_d in world axes; ė_o = ω_d − ω with ω = J_o q̇ the world angular
@@ -99,10 +105,26 @@ def _inverse_gram(J, w_inv):
     return JWi, inv_L.T @ inv_L
 
 
-def weighted_pseudoinverse(J: np.ndarray, w_inv: np.ndarray) -> np.ndarray:
+@njit(cache=True)
+def _damped_inverse_gram(J, w_inv, delta2):
+    """(J W⁻¹, (J W⁻¹ Jᵀ + λ² I)⁻¹), λ² = δ² tr(J W⁻¹ Jᵀ)/r (a pseudo-inverse if that is singular)."""
+    JWi = J * w_inv
+    G = JWi @ J.T
+    r = G.shape[0]
+    lam2 = delta2 * np.trace(G) / r
+    for i in range(r):
+        G[i, i] += lam2
+    return JWi, np.linalg.pinv(G, rcond=1e-12) if lam2 <= 0.0 else np.linalg.inv(G)
+
+
+def weighted_pseudoinverse(J: np.ndarray, w_inv: np.ndarray, damping: float = 0.0) -> np.ndarray:
     """J_W⁺ = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹ for diagonal W = diag(1/w_inv); a pseudo-inverse replaces the
-    inverse where JW⁻¹Jᵀ is singular (J loses rank)."""
-    JWi, Ginv = _inverse_gram(np.ascontiguousarray(J), w_inv)
+    inverse where JW⁻¹Jᵀ is singular (J loses rank). ``damping`` δ > 0: the damped inverse
+    W⁻¹Jᵀ(JW⁻¹Jᵀ + λ²I)⁻¹, λ² = δ² tr(JW⁻¹Jᵀ)/r (module docstring)."""
+    if damping > 0.0:
+        JWi, Ginv = _damped_inverse_gram(np.ascontiguousarray(J), w_inv, damping * damping)
+    else:
+        JWi, Ginv = _inverse_gram(np.ascontiguousarray(J), w_inv)
     return JWi.T @ Ginv
 
 
@@ -116,6 +138,24 @@ def _tracking_target(J, b, w_inv, d):
     return base + Dbase - JWt @ (Ginv @ (J @ Dbase))
 
 
-def tracking_target(J: np.ndarray, b: np.ndarray, w_inv: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b with D = diag(d)."""
-    return _tracking_target(np.ascontiguousarray(J), np.ascontiguousarray(b), w_inv, np.ascontiguousarray(d))
+@njit(cache=True)
+def _damped_tracking_target(J, b, w_inv, d, delta2):
+    JWi, G_inv = _damped_inverse_gram(J, w_inv, delta2)
+    Ginv = np.ascontiguousarray(G_inv)
+    JWt = np.ascontiguousarray(JWi.T)
+    base = JWt @ (Ginv @ b)
+    Dbase = d * base
+    return base + Dbase - JWt @ (Ginv @ (J @ Dbase))
+
+
+def tracking_target(
+    J: np.ndarray, b: np.ndarray, w_inv: np.ndarray, d: np.ndarray, damping: float = 0.0
+) -> np.ndarray:
+    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b with D = diag(d) (TCST 2023 eqs. (20), (22), (23));
+    ``damping`` δ > 0: with the damped J_W⁺ of the module docstring."""
+    J = np.ascontiguousarray(J)
+    b = np.ascontiguousarray(b)
+    d = np.ascontiguousarray(d)
+    if damping > 0.0:
+        return _damped_tracking_target(J, b, w_inv, d, damping * damping)
+    return _tracking_target(J, b, w_inv, d)

@@ -26,3 +26,20 @@ def minimum_norm_actuation(robot: CableRobot, q) -> np.ndarray | None:
     if not result.is_success():
         return None
     return result.GetSolution(a)
+
+
+def static_imbalance(robot: CableRobot, q) -> float:
+    """min ‖B(q) a − G(q)‖₂ over a_min ≤ a ≤ a_max [N or N·m, mixed as in G]: 0 (to the
+    solver's tolerance) where the pose can be held at rest, else how much generalized force the
+    best bounded actuation leaves unbalanced. Bounded least squares as a small QP (Clarabel)."""
+    B = robot.actuation_matrix(q)
+    G = robot.gravity(q)
+    a_min, a_max = robot.actuation_bounds()
+    prog = MathematicalProgram()
+    a = prog.NewContinuousVariables(B.shape[1], "a")
+    prog.AddQuadraticCost(2.0 * B.T @ B, -2.0 * B.T @ G, a, is_convex=True)
+    prog.AddBoundingBoxConstraint(a_min, a_max, a)
+    result = ClarabelSolver().Solve(prog)
+    if not result.is_success():
+        return float(np.linalg.norm(G))
+    return float(np.linalg.norm(B @ result.GetSolution(a) - G))

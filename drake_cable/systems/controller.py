@@ -16,7 +16,8 @@ Parameters (in the Context, so one diagram serves many runs):
 When a tick fails (infeasible QP, solver failure, non-finite input) the previous actuation is
 held and the failure is reported in ``diagnostics`` (status ≠ 0); the controller never raises.
 The actuation before the first tick is ``initial_actuation`` (by default the minimum-norm static
-actuation at the model's q_initial, else the lower bounds).
+actuation at the model's q_initial, else the lower bounds). ``posture`` is the null-space term's
+q_P when the settings give none (the run's start pose; default the model's q_initial).
 """
 
 from __future__ import annotations
@@ -38,9 +39,10 @@ class ReactiveController(LeafSystem):
         settings: ControllerSettings,
         theta: np.ndarray,
         initial_actuation: np.ndarray | None = None,
+        posture: np.ndarray | None = None,
     ):
         super().__init__()
-        self.law = ReactiveLaw(robot, settings)
+        self.law = ReactiveLaw(robot, settings, posture)
         n = robot.n
         theta = np.asarray(theta, dtype=float)
         if theta.shape != (n + 2,):

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from drake_cable.errors import TrajectoryError
-from drake_cable.trajectories.base import Trajectory, check_array, quintic_time_scaling
-from drake_cable.trajectories.pose import OrientationPath, PoseTrajectory, rotation_to_rpy
+from drake_cable.trajectories.base import Trajectory, check_array
+from drake_cable.trajectories.pose import OrientationReference, PoseTrajectory, rotation_to_rpy
 
 __all__ = ["AxesTrajectory", "StackedTrajectory", "operational_trajectory"]
 
@@ -53,8 +53,8 @@ class StackedTrajectory(Trajectory):
         if len(self.rows) != len(self.starts):
             raise TrajectoryError(f"need one start per point, got {len(self.starts)} for {len(self.rows)}")
         self.angles = np.asarray(angles, dtype=int)
-        if len(self.angles) and not isinstance(orientation, OrientationPath):
-            raise TrajectoryError("angle rows need an OrientationPath")
+        if len(self.angles) and not isinstance(orientation, OrientationReference):
+            raise TrajectoryError("angle rows need an OrientationReference (e.g. an OrientationPath)")
         self.orientation = orientation
         self.duration = position.duration
         self.dimension = sum(len(r) for r in self.rows) + len(self.angles)
@@ -72,12 +72,10 @@ class StackedTrajectory(Trajectory):
                 xd.append(dp[rows])
                 xdd.append(ddp[rows])
         if len(self.angles):
-            s, ds, dds = quintic_time_scaling(t, self.duration)
-            _, dphi, ddphi = self.orientation.angle(s)
-            axis = self.orientation.axis
-            x.append(rotation_to_rpy(self.orientation.rotation(s))[self.angles])
-            xd.append((axis * (dphi * ds))[self.angles])
-            xdd.append((axis * (ddphi * ds * ds + dphi * dds))[self.angles])
+            R, w, dw = self.orientation.at(t, self.duration)
+            x.append(rotation_to_rpy(R)[self.angles])
+            xd.append(w[self.angles])
+            xdd.append(dw[self.angles])
         return np.concatenate(x), np.concatenate(xd), np.concatenate(xdd)
 
 
@@ -92,7 +90,7 @@ def operational_trajectory(position: Trajectory, starts, rows, orientation=None,
             orientation path).
         starts: (k, 3) world start of each point [m] (k = 0 for an orientation-only space).
         rows: per point, its world axes (indices 0-2).
-        orientation: the :class:`OrientationPath` of the angle rows (None without angles).
+        orientation: the :class:`OrientationReference` of the angle rows (None without angles).
         angles: the angle rows' angles (0 roll, 1 pitch, 2 yaw).
     """
     rows = [np.asarray(r, dtype=int) for r in rows]

@@ -34,7 +34,17 @@ def rotation_to_rpy(R) -> np.ndarray:
     return rotations.rotation_to_rpy(check_array(R, "R", (3, 3)))
 
 
-class OrientationPath:
+class OrientationReference:
+    """An orientation reference in time: :meth:`at` gives (R_d (3, 3), ω_W (3,), ω̇_W (3,)) at
+    time t of a trajectory lasting T [s] (world frame, rad/s, rad/s²). Implemented by
+    :class:`OrientationPath` (a shape's orientation, on the shape's time scaling) and
+    :class:`~drake_cable.trajectories.samples.SampledOrientation` (angles given in time)."""
+
+    def at(self, t: float, duration: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+
+class OrientationPath(OrientationReference):
     """R_d(σ) = Rot_W(axis, φ(σ)) · R0 with φ(σ) = amplitude·sin(2π·cycles·σ); ω_W = axis·φ̇, ω̇_W = axis·φ̈.
     axis is a world unit vector (normalise input; zero → error). amplitude [rad] may be 0 (constant orientation).
 
@@ -70,20 +80,29 @@ class OrientationPath:
         """R_d(σ) (3, 3)."""
         return rotations.axis_angle_rotation(self.axis, self.angle(sigma)[0]) @ self.R0
 
+    def at(self, t, duration):
+        """(R_d, ω_W, ω̇_W) at σ = s(t/T): ω_W = axis·φ'(σ)·ṡ, ω̇_W = axis·(φ''(σ)·ṡ² + φ'(σ)·s̈)."""
+        s, ds, dds = quintic_time_scaling(t, duration)
+        _, dphi, ddphi = self.angle(s)
+        axis = self.axis
+        return self.rotation(s), axis * (dphi * ds), axis * (ddphi * ds * ds + dphi * dds)
+
 
 class PoseTrajectory(Trajectory):
-    """Position from a 3-D trajectory, orientation from an OrientationPath sharing its time scaling:
-    σ(t) = s(t/T) with T = position.duration.
+    """Position from a 3-D trajectory, orientation from an :class:`OrientationReference` (an
+    OrientationPath shares the position's time scaling: σ(t) = s(t/T) with T = position.duration).
 
     ``evaluate`` returns x = [p, rpy(R_d)], ẋ = [ṗ, ω_W], ẍ = [p̈, ω̇_W] with ω_W = axis·φ'(σ)·ṡ and
     ω̇_W = axis·(φ''(σ)·ṡ² + φ'(σ)·s̈) (world frame, [rad/s], [rad/s²]).
     """
 
-    def __init__(self, position: Trajectory, orientation: OrientationPath):
+    def __init__(self, position: Trajectory, orientation: OrientationReference):
         if not isinstance(position, Trajectory) or position.dimension != 3:
             raise TrajectoryError("position must be a 3-D Trajectory")
-        if not isinstance(orientation, OrientationPath):
-            raise TrajectoryError(f"orientation must be an OrientationPath, got {type(orientation).__name__}")
+        if not isinstance(orientation, OrientationReference):
+            raise TrajectoryError(
+                f"orientation must be an OrientationReference (e.g. an OrientationPath), got {type(orientation).__name__}"
+            )
         self.position = position
         self.orientation = orientation
         self.duration = position.duration
@@ -92,12 +111,5 @@ class PoseTrajectory(Trajectory):
 
     def _evaluate(self, t):
         p, dp, ddp = self.position.evaluate(t)
-        s, ds, dds = quintic_time_scaling(t, self.duration)
-        _, dphi, ddphi = self.orientation.angle(s)
-        R = self.orientation.rotation(s)
-        axis = self.orientation.axis
-        return (
-            np.concatenate([p, rotation_to_rpy(R)]),
-            np.concatenate([dp, axis * (dphi * ds)]),
-            np.concatenate([ddp, axis * (ddphi * ds * ds + dphi * dds)]),
-        )
+        R, w, dw = self.orientation.at(t, self.duration)
+        return np.concatenate([p, rotation_to_rpy(R)]), np.concatenate([dp, w]), np.concatenate([ddp, dw])
