@@ -15,6 +15,7 @@ from drake_cable.closed_loop import build_closed_loop
 from drake_cable.emulator.arm import ArmEmulator
 from drake_cable.emulator.lockstep import clock_client, clock_listener, serve_clock
 from drake_cable.errors import DrakeCableError
+from drake_cable.first_run import TRACKING_GOAL, TRAJECTORIES, first_run
 from drake_cable.hardware.links import open_transport
 from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pair
 from drake_cable.learning.ilc import run_ilc
@@ -316,6 +317,27 @@ def _cmd_study(args) -> int:
     return 0
 
 
+def _cmd_try(args) -> int:
+    run = first_run(
+        args.model,
+        args.out,
+        shape=args.trajectory,
+        duration=args.duration,
+        animation=not args.no_animation,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    _print_summary(run.result.summary)
+    plan = run.plan
+    print(
+        f"  trajectory: {plan.section['shape']}, size {plan.size:.4g} (5 % of the estimated workspace); "
+        f"the run fails beyond {TRACKING_GOAL:.0%} of it"
+    )
+    animation = "" if args.no_animation else ", animation.html"
+    print(f"  outputs: {args.out}/ (summary.json, trace.npz, *.png{animation})")
+    print(f"  scenario: {run.scenario_file} (edit it, then: drake-cable run {run.scenario_file} --out DIR)")
+    return 0 if run.result.success else 1
+
+
 def _cmd_import_caspr(args) -> int:
     report = import_caspr_folder(args.folder, args.out, cable_set=args.cable_set, op_set=args.op_set)
     robot = report.robot
@@ -465,6 +487,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser(
+        "try", help="a first run on any model: a small trajectory, untuned settings, the scenario file"
+    )
+    p.add_argument("model", help="bundled robot name or model file (e.g. one written by `import caspr`)")
+    p.add_argument(
+        "--trajectory", choices=TRAJECTORIES, default="helix", help="the shape (default helix; circle)"
+    )
+    p.add_argument("--duration", type=float, default=10.0, help="the trajectory's duration [s] (default 10)")
+    p.add_argument("--out", required=True, help="output directory (gets scenario.yaml and the run's files)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_animation_option(p)
+    p.set_defaults(func=_cmd_try)
 
     _add_import_parser(sub)
     return parser

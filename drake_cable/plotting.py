@@ -68,20 +68,21 @@ def plot_run(result, robot, scenario, out_dir: str | Path) -> list[Path]:
     _failure_line(ax, summary)
     written.append(save_figure(fig, out / "joints.png"))
 
-    rows = 2 if robot.p else 1
+    rows = (1 if robot.m else 0) + (1 if robot.p else 0)  # tensions, efforts (a robot may lack either)
     fig, axes = new_figure(rows, 1, figsize=(8, 3 * rows), sharex=True, squeeze=False)
     a_min, a_max = robot.actuation_bounds()
-    ax = axes[0, 0]
-    for i in range(robot.m):
-        ax.plot(t, tr["a"][:, i], lw=1, label=robot.cable_names[i])
-    for bound in (a_min[: robot.m].min(), a_max[: robot.m].max()):
-        if np.isfinite(bound):
-            ax.axhline(bound, color="gray", ls="--", lw=0.8)
-    ax.set_ylabel("tension f [N]")
-    ax.legend(ncol=min(robot.m, 8), fontsize=7)
-    ax.set_title(f"{title}: actuation")
+    axes[0, 0].set_title(f"{title}: actuation")
+    if robot.m:
+        ax = axes[0, 0]
+        for i in range(robot.m):
+            ax.plot(t, tr["a"][:, i], lw=1, label=robot.cable_names[i])
+        for bound in (a_min[: robot.m].min(), a_max[: robot.m].max()):
+            if np.isfinite(bound):
+                ax.axhline(bound, color="gray", ls="--", lw=0.8)
+        ax.set_ylabel("tension f [N]")
+        ax.legend(ncol=min(robot.m, 8), fontsize=7)
     if robot.p:
-        ax = axes[1, 0]
+        ax = axes[-1, 0]
         for k, j in enumerate(robot.actuated_coordinates):
             ax.plot(t, tr["a"][:, robot.m + k], lw=1, label=robot.coordinate_names[j])
         ax.set_ylabel("effort τ [N or N·m]")

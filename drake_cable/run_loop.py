@@ -103,6 +103,8 @@ def _summary(built: CableRobotDiagram, theta_used, failure_reason, failure_time,
         "theta": [float(x) if math.isfinite(x) else str(x) for x in theta_used],  # "-inf": beta = 0
     }
     summary.update(summarize(built.robot, trace))
+    if built.controller.law.notes:  # terms the robot has no use for (e.g. manipulability, no cables)
+        summary["controller_notes"] = list(built.controller.law.notes)
     summary.update(extra)
     summary["wall_time_s"] = wall
     simulated = failure_time if failure_time is not None else duration

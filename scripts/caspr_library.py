@@ -1,6 +1,7 @@
 """Import every model of CASPR's public library and write the table docs/caspr_library.md.
 
     python scripts/caspr_library.py [--library DIR] [--out docs/caspr_library.md]
+    python scripts/caspr_library.py --run [--only FOLDER ...] [--workers N]   # slow: the untuned runs
 
 DIR is CASPR's ``data/model_config`` (its ``models/``, ``indev_models/``, ``test_models/``,
 each with a ``*_list.csv`` of display name, folder, file names); the default is
@@ -14,18 +15,29 @@ start pose is statically feasible (tensions within bounds hold ``q_initial``:
 Further columns are functions of the import: :func:`build_table` takes ``columns``, a mapping
 of column title → ``f(report) -> str`` (``report`` an
 :class:`~drake_cable.model.caspr.ImportReport`, ``None`` for a refused model); the default
-fills "runs untuned" with "not run yet".
+fills "runs untuned" from ``docs/caspr_library_runs.json``.
+
+**The untuned runs** (``--run``, slow: minutes per model on a busy machine): every imported model
+runs ``drake-cable try FILE --duration 10`` (100 Hz, the generic settings, a helix or circle at
+5 % of the estimated workspace, failing beyond 10 % of its size) in its own process; its outcome
+(success or the failure and when, the position RMSE √(Σ RMSE_axis²), the max tracking error
+against the goal, the tick's p50) is stored in ``docs/caspr_library_runs.json`` under the
+model's folder, and the table is rewritten from it. ``--only`` reruns some models and keeps the
+others' entries.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
+import subprocess
 import sys
 import tempfile
 from collections import Counter
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +48,9 @@ from drake_cable.model.statics import minimum_norm_actuation
 DEFAULT_REFERENCE = "/work/shared/reference/caspr_models"
 LISTS = (("models", "public"), ("indev_models", "indev"), ("test_models", "test"))
 REPO = Path(__file__).resolve().parents[1]
+RUNS = REPO / "docs" / "caspr_library_runs.json"
+RUN_DURATION = 10.0
+RUN_TIMEOUT = 3600.0  # [s] one model's whole run, a guard against a hang
 
 Column = Callable[[ImportReport | None], str]
 
@@ -118,13 +133,114 @@ def not_run_yet(report: ImportReport | None) -> str:
     return "not run yet" if report is not None else "—"
 
 
+def run_key(report: ImportReport) -> str:
+    """The key of a model in the runs file: its listed folder with ``/`` as ``_``."""
+    return Path(report.out).stem
+
+
+def load_runs(path: Path = RUNS) -> dict:
+    """The stored untuned runs (empty if none)."""
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def describe_run(run: dict | None) -> str:
+    """One cell of the "runs untuned" column."""
+    if run is None:
+        return "not run yet"
+    if run.get("error"):
+        return f"error: `{run['error']}`"
+    p50 = f"tick p50 {run['tick_p50_ms']:.2f} ms" if run.get("tick_p50_ms") is not None else "no tick"
+    if run["success"]:
+        return (
+            f"**tracks**: RMSE {run['rmse']:.3g} m, max {run['max_error']:.3g} m "
+            f"(goal ≤ {run['goal']:.3g} m, {run['shape']} s = {run['size']:.3g} m), {p50}"
+        )
+    reason = run["failure_reason"].replace("|", "\\|").replace("\n", " ")
+    if reason.startswith("infeasible start pose"):
+        return "not run: **infeasible start pose** (no tensions hold q_initial)"
+    errors = (
+        f"; RMSE {run['rmse']:.3g} m, max {run['max_error']:.3g} m until then"
+        if run.get("rmse") is not None
+        else ""
+    )
+    return (
+        f"**fails** at {run['failure_time']:.2f} s: {reason[:160]} ({run['shape']} s = {run['size']:.3g} m, "
+        f"goal ≤ {run['goal']:.3g} m{errors}), {p50}"
+    )
+
+
+def runs_column(runs: dict) -> Column:
+    return lambda report: "—" if report is None else describe_run(runs.get(run_key(report)))
+
+
+def _summary_entry(summary: dict) -> dict:
+    first = summary.get("first_run", {})
+    rmse = summary.get("rmse")
+    space = [v for k, v in (rmse or {}).items() if not k.startswith("rot_")]
+    timing = summary.get("controller_time_ms") or {}
+    return {
+        "success": bool(summary["success"]),
+        "failure_time": summary.get("failure_time"),
+        "failure_reason": summary.get("failure_reason") or "",
+        "rmse": float(sum(v * v for v in space) ** 0.5) if space else None,
+        "max_error": summary.get("max_tracking_error"),
+        "goal": first.get("tracking_goal"),
+        "size": first.get("trajectory_size"),
+        "shape": (summary.get("settings") or {}).get("trajectory", {}).get("shape", ""),
+        "tick_p50_ms": timing.get("p50"),
+        "ticks": summary.get("ticks"),
+    }
+
+
+def run_model(model_file: Path, out_dir: Path, duration: float = RUN_DURATION) -> dict:
+    """One untuned run in its own process (``drake-cable try``); its summary's figures."""
+    exe = str(Path(sys.executable).with_name("drake-cable"))
+    cmd = [exe, "try", str(model_file), "--duration", str(duration), "--out", str(out_dir)]
+    cmd += ["--no-animation", "--no-progress"]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=RUN_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        return {"error": f"no result within {RUN_TIMEOUT:g} s"}
+    summary = out_dir / "summary.json"
+    if done.returncode not in (0, 1) or not summary.is_file():
+        last = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        return {"error": f"exit code {done.returncode}: {last}"}
+    return _summary_entry(json.loads(summary.read_text()))
+
+
+def run_library(
+    library: Path, only: list[str] | None = None, workers: int = 1, runs_path: Path = RUNS
+) -> dict:
+    """The untuned run of every imported model (or the ``only`` folders), stored in ``runs_path``."""
+    runs = load_runs(runs_path)
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = [import_entry(e, Path(tmp)) for e in library_entries(library)]
+        todo = [
+            r.report
+            for r in rows
+            if r.report is not None and (not only or r.entry.listed in only or run_key(r.report) in only)
+        ]
+
+        def one(report):
+            key = run_key(report)
+            entry = run_model(Path(report.out), Path(tmp) / "runs" / key)
+            print(f"{key}: {describe_run(entry)}", flush=True)
+            return key, entry
+
+        with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+            for key, entry in pool.map(one, todo):
+                runs[key] = entry
+    runs_path.write_text(json.dumps(dict(sorted(runs.items())), indent=1) + "\n")
+    return runs
+
+
 def _relative(text: str, library: Path) -> str:
     return text.replace(str(library) + "/", "").replace("|", "\\|").replace("\n", " ")
 
 
 def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir: Path | None = None) -> str:
     """The markdown page: counts, then one row per listed model (module docstring)."""
-    columns = {"runs untuned": not_run_yet} if columns is None else columns
+    columns = {"runs untuned": runs_column(load_runs())} if columns is None else columns
     with tempfile.TemporaryDirectory() as tmp:
         rows = [import_entry(e, out_dir or Path(tmp)) for e in library_entries(library)]
         extra = [[f(r.report) for f in columns.values()] for r in rows]
@@ -197,6 +313,11 @@ def main(argv: list[str] | None = None) -> int:
         "--library", type=Path, default=default_library(), help="CASPR's data/model_config folder"
     )
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "caspr_library.md")
+    parser.add_argument(
+        "--run", action="store_true", help="also run every imported model untuned (slow), into the runs file"
+    )
+    parser.add_argument("--only", nargs="+", help="with --run: only these folders (as listed, or run keys)")
+    parser.add_argument("--workers", type=int, default=1, help="with --run: models run at the same time")
     args = parser.parse_args(argv)
     if not (args.library / "models").is_dir():
         print(
@@ -204,6 +325,8 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    if args.run:
+        run_library(args.library, args.only, args.workers)
     args.out.write_text(build_table(args.library))
     print(f"written: {args.out}")
     return 0

@@ -25,7 +25,7 @@ LAYERS = [
     ["closed_loop"],  # the loop around either station
     ["run_loop"],  # one run loop
     ["outputs"],  # a run's files
-    ["runner", "learning"],  # runs and the ILC
+    ["runner", "learning", "first_run"],  # runs, the ILC, a first run on any model
     ["study", "bench"],  # studies, benchmarks
     ["cli"],  # the command line
 ]

@@ -59,3 +59,67 @@ theta: {alpha: 1.0e-9, beta: 0.0}
     rmse = np.array([result.summary["rmse"][k] for k in robot.operational_space.error_labels])
     assert motion.max() > 0.03 and np.all(rmse < 0.05 * motion.max()), (rmse, motion)
     assert (tmp_path / "out" / "tracking.png").exists()
+
+
+def _weak_bmarm(tmp_path, f_max: float):
+    """BMArm with every cable's f_max set: at 1 N no tensions hold its start pose."""
+    from drake_cable.model.model_library import resolve_model_path
+
+    data = yaml.safe_load(resolve_model_path("bmarm").read_text())
+    for cable in data["cables"]:
+        cable["f_min"] = 0.0
+        cable["f_max"] = f_max
+    (tmp_path / "weak.yaml").write_text(yaml.safe_dump(data))
+    (tmp_path / "scenario.yaml").write_text(
+        "name: weak\nrobot: weak.yaml\ntrajectory: {shape: star, duration: 5.0, plane: xz}\n"
+        "controller: {rate_hz: 100, kp: [200], kd: [28]}\n"
+    )
+    return load_scenario(tmp_path / "scenario.yaml")
+
+
+def test_a_start_pose_without_feasible_tensions_is_a_named_failure_before_simulating(tmp_path):
+    from drake_cable.closed_loop import INFEASIBLE_START, build_closed_loop
+
+    scenario = _weak_bmarm(tmp_path, 1.0)
+    built = build_closed_loop(scenario)
+    assert built.preflight_failure.startswith(INFEASIBLE_START)
+    result = run_scenario(scenario, out_dir=tmp_path / "out")
+    s = result.summary
+    assert s["success"] is False and s["failure_time"] == 0.0 and s["ticks"] == 0
+    assert s["failure_reason"].startswith(
+        "infeasible start pose: no actuation (6 cables within [f_min, f_max])"
+    )
+    assert "unbalanced" in s["failure_reason"]
+    assert len(result.trace["t"]) == 0
+    import json
+
+    written = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert written["success"] is False and written["failure_reason"] == s["failure_reason"]
+    # the same robot with its real bounds starts (the check is not a blanket refusal)
+    assert build_closed_loop(_weak_bmarm(tmp_path, 80.0)).preflight_failure is None
+
+
+def test_a_robot_whose_joints_are_all_motor_driven_runs_with_the_default_controller(tmp_path):
+    """p = n (no cable-driven coordinate, as CASPR's PlanarSnakeArm) and also no cables at all:
+    the default controller leaves the manipulability term out, says so, and tracks."""
+    for name, cables in (("hybrid", None), ("motors_only", [])):
+        model = hybrid_model("position")
+        if cables is not None:
+            model["cables"] = cables
+        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(model))
+        (tmp_path / f"{name}_scenario.yaml").write_text(
+            f"name: {name}\nrobot: {name}.yaml\n"
+            "trajectory: {shape: circle, radius: 0.02, duration: 1.0, plane: xy}\n"
+            "controller: {rate_hz: 100, kp: [200], kd: [28]}\n"
+        )
+        scenario = load_scenario(tmp_path / f"{name}_scenario.yaml")
+        from drake_cable.closed_loop import build_closed_loop
+
+        built = build_closed_loop(scenario)
+        assert any("manipulability: left out" in note for note in built.controller.law.notes)
+        result = run_scenario(scenario, out_dir=tmp_path / name)
+        assert result.success, result.summary["failure_reason"]
+        assert result.summary["max_tracking_error"] < 2e-3
+        assert (tmp_path / name / "actuation.png").exists() and not (
+            tmp_path / name / "plot_error.txt"
+        ).exists()

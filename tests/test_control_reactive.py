@@ -229,14 +229,21 @@ def test_every_operational_space_type_gives_a_consistent_tick(space):
 
 
 def test_manipulability_needs_cables():
+    """No cables (or no cable-driven coordinate): K(q) is undefined, the term is left out with a
+    note and the tick runs on the joint efforts (the default settings enable the term)."""
     model = two_body_model("revolute_x", rotated=False)
     model["cables"] = []
     for body in model["bodies"]:
         body["joint"]["actuated"] = True
     robot = dc.load_robot(parse_spec(model))
-    with pytest.raises(ValueError, match="disable controller.manipulability"):
-        ReactiveLaw(robot, ControllerSettings())
-    law = ReactiveLaw(robot, ControllerSettings(manipulability=ManipulabilitySettings(enabled=False)))
+    law = ReactiveLaw(robot, ControllerSettings())
+    assert law.avoidances == [] and law.notes == [
+        f"manipulability: left out, {robot.name} has no cables, so K(q) is undefined"
+    ]
+    assert (
+        ReactiveLaw(robot, ControllerSettings(manipulability=ManipulabilitySettings(enabled=False))).notes
+        == []
+    )
     x = robot.operational_coordinates(robot.q_initial)
     result = law.step(
         robot.q_initial, np.zeros(2), np.concatenate([x, np.zeros(12)]), theta_vector(np.zeros(2), 1e-6, 0.0)

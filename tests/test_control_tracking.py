@@ -47,6 +47,33 @@ def test_weighted_pseudoinverse_and_null_space_term():
     assert np.linalg.norm(qdd - Jp @ b) > 1e-3  # and it does change the solution
 
 
+def test_the_damped_pseudoinverse_is_damped_least_squares():
+    rng = np.random.default_rng(2)
+    J = rng.standard_normal((3, 6))
+    w_inv = rng.uniform(0.5, 2.0, 6)
+    delta = 0.05
+    W = np.diag(w_inv)
+    lam2 = delta**2 * np.trace(J @ W @ J.T) / 3
+    expected = W @ J.T @ np.linalg.inv(J @ W @ J.T + lam2 * np.eye(3))
+    np.testing.assert_allclose(weighted_pseudoinverse(J, w_inv, delta), expected, atol=1e-12)
+    b, d = rng.standard_normal(3), rng.standard_normal(6)
+    base = expected @ b
+    np.testing.assert_allclose(
+        tracking_target(J, b, w_inv, d, delta), base + d * base - expected @ (J @ (d * base)), atol=1e-12
+    )
+    assert np.array_equal(tracking_target(J, b, w_inv, d, 0.0), tracking_target(J, b, w_inv, d))
+
+
+def test_near_a_singularity_the_damped_target_stays_bounded():
+    # a straight arm: the tip can barely move along x; a small x error must not become a huge q̈
+    J = np.array([[1e-6, 1e-6, 0.0], [0.5, 0.3, 0.1], [0.0, 0.2, 0.4]])
+    b = np.array([1e-3, 0.0, 0.0])
+    exact = tracking_target(J, b, np.ones(3), np.zeros(3))
+    damped = tracking_target(J, b, np.ones(3), np.zeros(3), 0.05)
+    assert np.linalg.norm(exact) > 100.0
+    assert np.linalg.norm(damped) < 1e-2
+
+
 def test_pseudoinverse_of_a_rank_deficient_jacobian_is_finite():
     J = np.array([[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
     Jp = weighted_pseudoinverse(J, np.ones(3))
