@@ -323,11 +323,15 @@ def _cmd_try(args) -> int:
         args.out,
         shape=args.trajectory,
         duration=args.duration,
+        rate_hz=args.rate,
         animation=not args.no_animation,
         progress=not args.no_progress and sys.stderr.isatty(),
     )
     _print_summary(run.result.summary)
     plan = run.plan
+    for note in plan.notes:
+        if "may diverge" in note:
+            print(f"  note: {note}")
     print(
         f"  trajectory: {plan.section['shape']}, size {plan.size:.4g} (5 % of the estimated workspace); "
         f"the run fails beyond {TRACKING_GOAL:.0%} of it"
@@ -496,6 +500,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--trajectory", choices=TRAJECTORIES, default="helix", help="the shape (default helix; circle)"
     )
     p.add_argument("--duration", type=float, default=10.0, help="the trajectory's duration [s] (default 10)")
+    p.add_argument(
+        "--rate", type=float, default=100.0, help="the control rate [Hz] (default 100, bmarm_star's)"
+    )
     p.add_argument("--out", required=True, help="output directory (gets scenario.yaml and the run's files)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_animation_option(p)

@@ -32,13 +32,18 @@ import numpy as np
 import yaml
 
 from drake_cable.closed_loop import build_closed_loop
+from drake_cable.config.trajectory import TrajectoryConfig
+from drake_cable.control.null_space import null_space_projector
+from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
 from drake_cable.errors import DrakeCableError
 from drake_cable.model.model_library import bundled_models
 from drake_cable.model.robot import CableRobot, load_robot
+from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
 from drake_cable.model.workspace import Workspace, estimate_workspace, movable_axes
 from drake_cable.outputs import write_run
 from drake_cable.run_loop import RunResult, simulate
 from drake_cable.scenario import load_scenario
+from drake_cable.trajectories import make_trajectory
 
 __all__ = [
     "GENERIC_CONTROLLER",
@@ -65,8 +70,8 @@ GENERIC_CONTROLLER = {
     "kp": [200],
     "kd": [28],
     "manipulability": {"enabled": True, "k1": 1.0},
-    "null_space": {"weight": 10.0, "stiffness": 0.2, "damping": 1.8},
-    "pseudoinverse_damping": 0.05,
+    "null_space": {"weight": 10.0, "stiffness": 0.2, "damping": 1.0},
+    "pseudoinverse_damping": 0.01,
 }
 _AXES = "xyz"
 
@@ -138,44 +143,107 @@ def plan_trajectory(robot: CableRobot, shape: str = "helix", duration: float = 1
         notes.append("the point cannot move at all at q_initial: it holds its start")
         return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
     to_centre = workspace.centre - x0
-    by_extent = sorted(movable, key=lambda a: (-extent[a], a))
-    if shape == "helix" and len(movable) >= 3:
-        k = by_extent[-1]
-        u, w = sorted(a for a in movable if a != k)
-        if np.cross(np.eye(3)[u], np.eye(3)[w])[k] * (1.0 if to_centre[k] >= 0.0 else -1.0) < 0.0:
-            u, w = w, u
-        section = {
-            "shape": "spherical_helix",
-            "duration": duration,
-            "radius": _round(size / 2.0),
-            "height": size,
-            "turns": 2,
-            "plane": _plane(u, w),
-        }
-        notes.append(
-            f"helix: 2 turns, radius s/2, height s along {'+' if to_centre[k] >= 0 else '-'}{_AXES[k]} "
-            "(the movable axis of the smallest extent, towards the workspace's centre)"
-        )
-    else:
-        pair = (
-            by_extent[:2]
-            if len(by_extent) >= 2
-            else [by_extent[0], next(a for a in range(3) if a != by_extent[0])]
-        )
-        # the circle's centre is x0 − (s/2) u: take as u the axis along which the centre lies furthest
-        # on the negative side, so that the circle runs towards the workspace's centre
-        u, w = sorted(pair, key=lambda a: to_centre[a])
-        section = {
-            "shape": "circle",
-            "duration": duration,
-            "radius": _round(size / 2.0),
-            "plane": _plane(u, w),
-        }
-        why = (
-            "" if shape == "circle" else f" (a helix needs three movable axes, the point has {len(movable)})"
-        )
-        notes.append(f"circle: one turn of radius s/2 in the {_plane(u, w)} plane{why}")
+    candidates = _candidates(shape, movable, extent, to_centre, size, duration)
+    chosen, note = _statically_feasible(robot, candidates, size)
+    section, description = chosen
+    notes.append(description)
+    notes.append(note)
     return TrajectoryPlan(section, size, workspace, [_AXES[a] for a in movable], notes)
+
+
+def _helix(k: int, sign: float, movable, size: float, duration: float):
+    """A helix rising along ``sign``·axis k, in the plane of the other two movable axes."""
+    u, w = sorted(a for a in movable if a != k)
+    if np.cross(np.eye(3)[u], np.eye(3)[w])[k] * sign < 0.0:
+        u, w = w, u
+    section = {
+        "shape": "spherical_helix",
+        "duration": duration,
+        "radius": _round(size / 2.0),
+        "height": size,
+        "turns": 2,
+        "plane": _plane(u, w),
+    }
+    return section, f"helix: 2 turns, radius s/2, height s along {'+' if sign > 0 else '-'}{_AXES[k]}"
+
+
+def _circle(u: int, w: int, size: float, duration: float):
+    """A circle through x0 with its centre at x0 − (s/2) u."""
+    section = {"shape": "circle", "duration": duration, "radius": _round(size / 2.0), "plane": _plane(u, w)}
+    return (
+        section,
+        f"circle: one turn of radius s/2 in the {_plane(u, w)} plane, centre at x0 - s/2 {_AXES[u]}",
+    )
+
+
+def _candidates(shape: str, movable, extent, to_centre, size: float, duration: float) -> list:
+    """The trajectories to consider, preferred first: helices about the movable axes of the
+    smallest extent first, rising towards the workspace's centre first; then circles in the
+    planes of the largest extents, on the centre's side first."""
+    out = []
+    if shape == "helix" and len(movable) >= 3:
+        for k in sorted(movable, key=lambda a: (extent[a], a)):
+            toward = 1.0 if to_centre[k] >= 0.0 else -1.0
+            out += [_helix(k, toward, movable, size, duration), _helix(k, -toward, movable, size, duration)]
+    others = [a for a in range(3) if a not in movable]
+    pairs = [(a, b) for i, a in enumerate(movable) for b in movable[i + 1 :]]
+    if not pairs:  # one movable axis: the circle's other axis is one the point does not track
+        pairs = [(movable[0], others[0])]
+    pairs.sort(key=lambda p: (-(extent[p[0]] + extent[p[1]]), p))
+    for a, b in pairs:
+        for u, w in sorted(((a, b), (b, a)), key=lambda uw: to_centre[uw[0]]):  # centre on the −u side first
+            out.append(_circle(u, w, size, duration))
+    return out
+
+
+def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int = 40) -> float | None:
+    """The first time at which following ``section``'s trajectory quasi-statically from
+    q_initial (differential inverse kinematics with the generic settings' damped pseudo-inverse,
+    the self-motion held at q_initial) misses the path by more than a quarter of the tracking
+    goal (out of reach) or reaches a pose that no tensions within their bounds hold at rest;
+    None when every sample is reached and can be held."""
+    config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
+    q0 = robot.q_initial
+    trajectory = make_trajectory(config, robot, q0)
+    space = robot.operational_space
+    orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
+    if not space.has_orientation:
+        orientation = False
+    damping = GENERIC_CONTROLLER["pseudoinverse_damping"]
+    w_inv = np.ones(robot.n)
+    q = q0.copy()
+    for t in np.linspace(0.0, trajectory.duration, samples + 1)[1:]:
+        x_d = trajectory.evaluate(t)[0]
+        for _ in range(4):  # Newton steps onto x_d, the self-motion pulled back to q_initial
+            x, R = robot.operational_frame(q)
+            J = robot.operational_jacobian(q)
+            e = tracking_error(x, R, x_d, orientation)
+            step = weighted_pseudoinverse(J, w_inv, damping) @ e
+            q = q + step + null_space_projector(J, w_inv, damping) @ (q0 - q)
+        x, R = robot.operational_frame(q)
+        miss = tracking_error(x, R, x_d, orientation)[space.position_rows]
+        if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or minimum_norm_actuation(robot, q) is None:
+            return float(t)
+    return None
+
+
+def _statically_feasible(robot: CableRobot, candidates: list, size: float):
+    """The first candidate whose static dry run holds throughout, and a note saying so."""
+    first = None
+    for i, (section, description) in enumerate(candidates):
+        stop = static_dry_run(robot, section, size)
+        if stop is None:
+            tried = f" (the {i} before it leave the reachable or static workspace)" if i else ""
+            note = f"chosen: the first candidate reached and held statically along its whole path{tried}"
+            if section["shape"] != candidates[0][0]["shape"]:
+                note += "; no helix is, so a circle instead"
+            return (section, description), note
+        if first is None:
+            first = stop
+    return candidates[0], (
+        f"no candidate is reached and held statically along its path (the preferred one leaves at t = {first:.2f} s): "
+        "expect the run to fail"
+    )
 
 
 def _robot_field(model: str) -> str:
@@ -185,26 +253,51 @@ def _robot_field(model: str) -> str:
     return str(Path(model).resolve())
 
 
-def write_first_scenario(model: str, out_dir: str | Path, shape: str = "helix", duration: float = 10.0):
+def fast_mode_note(robot: CableRobot, rate_hz: float) -> str | None:
+    """A warning when the start pose, held by its static tensions, has a mode growing so fast
+    (ωT_s > 1, :func:`~drake_cable.model.statics.passive_growth_rate`) that a per-tick
+    correction at ``rate_hz`` cannot be expected to hold it; None otherwise."""
+    a0 = minimum_norm_actuation(robot, robot.q_initial)
+    if a0 is None:
+        return None
+    omega = passive_growth_rate(robot, robot.q_initial, a0)
+    if omega / rate_hz <= 1.0:
+        return None
+    faster = int(math.ceil(omega / 0.5 / 100.0) * 100)
+    return (
+        f"held by its static tensions the start pose has a mode growing as e^(wt), w = {omega:.3g}/s: "
+        f"wT = {omega / rate_hz:.2g} per tick at {rate_hz:g} Hz, more than a per-tick correction holds "
+        f"(about 1): the run may diverge; a rate of {faster} Hz gives wT = 0.5 (--rate {faster})"
+    )
+
+
+def write_first_scenario(
+    model: str, out_dir: str | Path, shape: str = "helix", duration: float = 10.0, rate_hz: float = 100.0
+):
     """Write ``out_dir/scenario.yaml`` for a first run on ``model`` (a bundled name or a model
-    file); returns (path, robot, plan)."""
+    file) at ``rate_hz``; returns (path, robot, plan)."""
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0.0):
         raise DrakeCableError(f"--duration: must be a positive number of seconds, got {duration}")
+    if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and 0.0 < rate_hz <= 10_000.0):
+        raise DrakeCableError(f"--rate: must be a control rate in (0, 10000] Hz, got {rate_hz}")
     robot = load_robot(model)
     plan = plan_trajectory(robot, shape, float(duration))
+    warning = fast_mode_note(robot, rate_hz)
+    if warning:
+        plan.notes.append(warning)
     limit = TRACKING_GOAL * plan.size if plan.size > 0.0 and robot.operational_space.spec.points else 0.5
     scenario = {
         "name": f"try_{robot.name}",
         "robot": _robot_field(model),
         "trajectory": plan.section,
-        "controller": generic_controller(robot),
+        "controller": {**generic_controller(robot), "rate_hz": rate_hz},
         "theta": {"alpha": 1.0e-6, "beta": 0.0},
         "simulation": {"max_tracking_error": _round(limit)},
     }
     header = [
         f"# A first run of {robot.name}, written by `drake-cable try` (edit freely, then",
         "#   drake-cable run THIS_FILE --out DIR",
-        "# reproduces it). Untuned: bmarm_star's settings (100 Hz, kp 200, kd 28, alpha 1e-6,",
+        f"# reproduces it). Untuned: bmarm_star's settings ({rate_hz:g} Hz, kp 200, kd 28, alpha 1e-6,",
         "# beta 0, manipulability where the robot has cable-driven coordinates) plus the null-space",
         "# damping / posture term (controller.null_space) and the damped pseudo-inverse",
         "# (controller.pseudoinverse_damping); see docs/choices.md. The run fails when the",
@@ -235,12 +328,13 @@ def first_run(
     *,
     shape: str = "helix",
     duration: float = 10.0,
+    rate_hz: float = 100.0,
     animation: bool = True,
     progress: bool = False,
 ) -> FirstRun:
     """``drake-cable try``: write the scenario file, run it as ``run`` would from that file, and
     write the outputs (summary.json gets a ``first_run`` section: size, goal, workspace)."""
-    path, _, plan = write_first_scenario(model, out_dir, shape, duration)
+    path, _, plan = write_first_scenario(model, out_dir, shape, duration, rate_hz)
     scenario = load_scenario(path)
     built = build_closed_loop(scenario)
     try:
@@ -253,6 +347,7 @@ def first_run(
         "trajectory_size": plan.size,
         "tracking_goal": TRACKING_GOAL * plan.size,
         "moving_axes": "".join(plan.axes),
+        "notes": list(plan.notes),
         "workspace_lower": ws.lower.tolist(),
         "workspace_upper": ws.upper.tolist(),
     }

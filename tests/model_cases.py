@@ -155,3 +155,30 @@ def mutated(model: dict, path, value) -> dict:
 
 def dof_count(jtype: str) -> int:
     return dofs(jtype)
+
+
+def straight_arm() -> dict:
+    """Two motor-driven links straight along x (no cables): at q = 0 the tip cannot move along x."""
+    link = {
+        "mass": 0.5,
+        "com": [0.1, 0, 0],
+        "inertia": [1e-4, 2e-3, 2e-3, 0, 0, 0],
+        "segment": [[0, 0, 0], [0.2, 0, 0]],
+    }
+    return {
+        "name": "straight_arm",
+        "bodies": [
+            {
+                **link,
+                "name": "a",
+                "joint": {"type": "universal_yz", "parent": "world", "location": [0, 0, 0], "actuated": True},
+            },
+            {
+                **link,
+                "name": "b",
+                "joint": {"type": "universal_yz", "parent": "a", "location": [0.2, 0, 0], "actuated": True},
+            },
+        ],
+        "cables": [],
+        "operational_space": {"type": "position", "body": "b", "offset": [0.2, 0, 0]},
+    }

@@ -5,6 +5,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.caspr_fixtures import cable, cable_set, caspr_reference, four_cables, link, point, write_model
 
 REPO = Path(__file__).resolve().parents[1]
@@ -57,3 +59,61 @@ def test_the_committed_table_is_what_the_script_writes():
     library = caspr_reference() / "library"
     committed = (REPO / "docs" / "caspr_library.md").read_text()
     assert caspr_library.build_table(library) == committed, "run: python scripts/caspr_library.py"
+
+
+def test_the_runs_column_reads_the_stored_runs(tmp_path):
+    library = _small_library(tmp_path / "library")
+    runs = {
+        "models_Good": {
+            "success": True,
+            "failure_time": None,
+            "failure_reason": "",
+            "rmse": 1.5e-4,
+            "max_error": 3e-4,
+            "goal": 0.002,
+            "size": 0.02,
+            "shape": "circle",
+            "tick_p50_ms": 0.41,
+            "ticks": 1000,
+        },
+        "models_CASED": {
+            "success": False,
+            "failure_time": 0.0,
+            "failure_reason": "infeasible start pose: no actuation ...",
+            "rmse": None,
+            "max_error": None,
+            "goal": 0.002,
+            "size": 0.02,
+            "shape": "circle",
+            "tick_p50_ms": None,
+            "ticks": 0,
+        },
+    }
+    page = caspr_library.build_table(library, {"runs untuned": caspr_library.runs_column(runs)})
+    rows = [line for line in page.splitlines() if line.startswith("| public")]
+    assert rows[0].endswith(
+        "| **tracks**: RMSE 0.00015 m, max 0.0003 m (goal ≤ 0.002 m, circle s = 0.02 m), tick p50 0.41 ms |"
+    )
+    assert rows[1].endswith("| not run: **infeasible start pose** (no tensions hold q_initial) |")
+    assert rows[2].endswith("| — |")  # refused: nothing to run
+    failed = dict(runs["models_Good"], success=False, failure_time=3.2, failure_reason="tracking error | big")
+    cell = caspr_library.describe_run(failed)
+    assert cell.startswith("**fails** at 3.20 s: tracking error \\| big") and "tick p50 0.41 ms" in cell
+    assert caspr_library.describe_run(None) == "not run yet"
+
+
+def test_a_run_entry_comes_from_the_summary():
+    summary = {
+        "success": False,
+        "failure_time": 1.25,
+        "failure_reason": "tracking error 0.01 m exceeds max_tracking_error 0.005 m",
+        "rmse": {"x": 3e-3, "y": 4e-3, "rot_z": 1.0},
+        "max_tracking_error": 0.01,
+        "controller_time_ms": {"p50": 0.3},
+        "ticks": 125,
+        "first_run": {"tracking_goal": 0.005, "trajectory_size": 0.05},
+        "settings": {"trajectory": {"shape": "spherical_helix"}},
+    }
+    entry = caspr_library._summary_entry(summary)
+    assert entry["rmse"] == pytest.approx(5e-3)  # √(x² + y²): the position rows only
+    assert entry["goal"] == 0.005 and entry["shape"] == "spherical_helix" and entry["tick_p50_ms"] == 0.3

@@ -43,3 +43,23 @@ def static_imbalance(robot: CableRobot, q) -> float:
     if not result.is_success():
         return float(np.linalg.norm(G))
     return float(np.linalg.norm(B @ result.GetSolution(a) - G))
+
+
+def passive_growth_rate(robot: CableRobot, q, a, step: float = 1e-6) -> float:
+    """ω [1/s] of the fastest mode that grows as e^{ωt} about the rest pose q under a held
+    actuation a (0 if none grows): the largest real eigenvalue of ∂q̈/∂q, q̈ = M⁻¹(B(q)a − G(q))
+    by central differences, as √λ. Between two control ticks such a mode grows by e^{ωT_s}; a
+    per-tick correction holds it only while ωT_s stays about 1 or below."""
+    q = np.asarray(q, dtype=float)
+    n = robot.n
+
+    def accel(qq):
+        return np.linalg.solve(robot.mass_matrix(qq), robot.actuation_matrix(qq) @ a - robot.gravity(qq))
+
+    A = np.empty((n, n))
+    for j in range(n):
+        dq = np.zeros(n)
+        dq[j] = step
+        A[:, j] = (accel(q + dq) - accel(q - dq)) / (2.0 * step)
+    largest = float(np.max(np.linalg.eigvals(A).real))
+    return float(np.sqrt(largest)) if largest > 0.0 else 0.0

@@ -1,0 +1,150 @@
+"""`drake-cable try MODEL`: a first run end to end (outputs, the scenario file that reproduces
+it), the trajectory plan (size, axes, static dry run), the generic settings, robots without
+cables, bad arguments."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+import drake_cable as dc
+from drake_cable.cli import main
+from drake_cable.errors import DrakeCableError
+from drake_cable.first_run import (
+    GENERIC_CONTROLLER,
+    WORKSPACE_SHARE,
+    generic_controller,
+    plan_trajectory,
+    static_dry_run,
+    write_first_scenario,
+)
+from drake_cable.model.loader import parse_spec
+from drake_cable.model.workspace import estimate_workspace
+from tests.model_cases import straight_arm
+
+
+def test_try_runs_a_small_model_end_to_end_and_its_scenario_reproduces_it(tmp_path):
+    out = tmp_path / "try"
+    rc = main(["try", "bmarm", "--duration", "1.5", "--out", str(out), "--no-progress"])
+    assert rc == 0
+    for name in ("scenario.yaml", "summary.json", "trace.npz", "tracking.png", "animation.html"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    first = summary["first_run"]
+    assert summary["success"] is True and summary["ticks"] == 150
+    assert first["tracking_goal"] == pytest.approx(0.1 * first["trajectory_size"])
+    assert summary["max_tracking_error"] <= first["tracking_goal"]
+    settings = summary["settings"]["controller"]
+    assert settings["null_space"]["weight"] == GENERIC_CONTROLLER["null_space"]["weight"] > 0
+    assert (
+        settings["rate_hz"] == 100 and settings["kp"] == [200] and summary["settings"]["theta"]["beta"] == 0
+    )
+    # the written scenario file is editable YAML that `run` takes and that gives the same trace
+    text = (out / "scenario.yaml").read_text()
+    assert text.startswith("# A first run of bmarm") and "drake-cable run THIS_FILE" in text
+    again = tmp_path / "again"
+    assert (
+        main(["run", str(out / "scenario.yaml"), "--out", str(again), "--no-animation", "--no-progress"]) == 0
+    )
+    a, b = np.load(out / "trace.npz"), np.load(again / "trace.npz")
+    for key in ("t", "x_d", "q", "v", "a"):
+        assert np.array_equal(a[key], b[key]), key
+
+
+def test_the_plan_is_sized_from_the_workspace_and_held_statically(robots):
+    robot = robots["bmarm"]
+    plan = plan_trajectory(robot, "helix", 10.0)
+    ws = estimate_workspace(robot)
+    assert plan.size == pytest.approx(WORKSPACE_SHARE * ws.size, rel=1e-5)
+    assert plan.section["radius"] == pytest.approx(plan.size / 2, rel=1e-5)
+    # BMArm cannot hold a 5.5 cm helix from its start (its tensions would pass 80 N): a circle it can
+    assert plan.section["shape"] == "circle" and "no helix is, so a circle instead" in plan.notes[-1]
+    assert static_dry_run(robot, plan.section, plan.size) is None
+    helix = {**plan.section, "shape": "spherical_helix", "height": plan.size, "turns": 2, "plane": "zy"}
+    assert static_dry_run(robot, helix, plan.size) is not None
+    circle = plan_trajectory(robot, "circle", 4.0)
+    assert circle.section["shape"] == "circle" and circle.section["duration"] == 4.0
+    with pytest.raises(DrakeCableError, match="--trajectory: expected one of helix, circle"):
+        plan_trajectory(robot, "star")
+
+
+def test_a_helix_where_the_cables_hold_one(robots):
+    robot = robots["fastkit_planar"]
+    plan = plan_trajectory(robot, "helix", 10.0)
+    assert plan.section["shape"] == "spherical_helix" and plan.axes == ["x", "y", "z"]
+    assert static_dry_run(robot, plan.section, plan.size) is None
+
+
+def test_a_singular_start_leaves_the_lost_axis_alone(tmp_path):
+    robot = dc.load_robot(parse_spec(straight_arm()))
+    plan = plan_trajectory(robot, "helix", 10.0)
+    assert plan.axes == ["y", "z"]
+    assert plan.section["shape"] == "circle" and set(plan.section["plane"]) == {"y", "z"}
+    assert any("cannot move along x at q_initial" in note for note in plan.notes)
+    assert generic_controller(robot)["manipulability"] == {"enabled": False}  # no cables
+    # and this robot without cables runs its first run
+    (tmp_path / "arm.yaml").write_text(yaml.safe_dump(straight_arm()))
+    rc = main(
+        [
+            "try",
+            str(tmp_path / "arm.yaml"),
+            "--duration",
+            "1",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-animation",
+        ]
+    )
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert rc == 0 and summary["success"], summary["failure_reason"]
+    assert yaml.safe_load((tmp_path / "out" / "scenario.yaml").read_text())["robot"] == str(
+        tmp_path / "arm.yaml"
+    )
+
+
+def test_an_infeasible_start_is_named_by_try(tmp_path):
+    from drake_cable.model.model_library import resolve_model_path
+
+    data = yaml.safe_load(resolve_model_path("bmarm").read_text())
+    for cable in data["cables"]:
+        cable["f_min"], cable["f_max"] = 0.0, 1.0
+    (tmp_path / "weak.yaml").write_text(yaml.safe_dump(data))
+    rc = main(
+        [
+            "try",
+            str(tmp_path / "weak.yaml"),
+            "--duration",
+            "1",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-animation",
+        ]
+    )
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert rc == 1 and summary["success"] is False and summary["ticks"] == 0
+    assert summary["failure_reason"].startswith("infeasible start pose")
+    assert (tmp_path / "out" / "scenario.yaml").is_file()
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--duration", "0"], "--duration: must be a positive number"),
+        (["--rate", "-5"], "--rate: must be a control rate"),
+    ],
+)
+def test_bad_arguments_are_named(tmp_path, capsys, args, message):
+    assert main(["try", "bmarm", "--out", str(tmp_path), *args]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_fast_passive_mode_is_reported_with_the_rate_that_holds_it(tmp_path):
+    from drake_cable.first_run import fast_mode_note
+
+    robot = dc.load_robot("bmarm")
+    assert fast_mode_note(robot, 100.0) is None  # BMArm's start is slow to run away
+    note = fast_mode_note(robot, 0.5)  # at 0.5 Hz every mode is fast
+    assert note is not None and "--rate" in note
+    path, _, _ = write_first_scenario("bmarm", tmp_path, "circle", 2.0, 0.5)
+    assert "may diverge" in path.read_text()
