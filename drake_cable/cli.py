@@ -106,7 +106,10 @@ def _print_summary(summary: dict) -> None:
     if summary.get("rmse"):
         rmse = ", ".join(f"{k} {v:.3g}" for k, v in summary["rmse"].items())
         print(f"  RMSE: {rmse}")
-        print(f"  max tracking error: {summary['max_tracking_error']:.4g} m")
+        if summary.get("max_tracking_error") is not None:
+            print(f"  max tracking error: {summary['max_tracking_error']:.4g} m")
+        if summary.get("max_orientation_error") is not None:
+            print(f"  max orientation error: {summary['max_orientation_error']:.4g} rad")
         print(f"  mean cable force norm: {summary['mean_cable_force_norm']:.4g} N")
         if summary.get("mean_direct_actuation_norm") is not None:
             print(f"  mean direct actuation norm: {summary['mean_direct_actuation_norm']:.4g}")

@@ -8,17 +8,20 @@ point over the start pose and 200 seeded poses within the joint limits). The tra
 is 5 % of the box's largest side over the point's operational axes. It moves only along the axes
 the point can move along at the start pose (:func:`~drake_cable.model.workspace.movable_axes`: a
 straight arm cannot move along itself). ``helix``: a spherical helix of 2 turns, radius s/2,
-height s, about the movable axis of the smallest workspace extent, rising towards the box's
-centre, in the plane of the other two; with fewer than three movable axes it becomes the
-``circle``: one turn of radius s/2 in the plane of the two movable axes of the largest extents,
-on the side of the box's centre. An orientation-only space turns by 5 % of π about world z; the
-orientation rows of a pose are held.
+height s, about one movable axis, in the plane of the other two; ``circle``: one turn of radius
+s/2 in the plane of two movable axes. Candidates are tried in order (helices about the axes of
+the smallest workspace extent first, rising towards the box's centre first; then circles in the
+planes of the largest extents, their centre on the box's side first; a helix needs three
+movable axes): the first whose quasi-static dry run (:func:`static_dry_run`) reaches and holds
+every sample with tensions within bounds is taken, else the first, with a note. An
+orientation-only space turns by 5 % of π about world z; the orientation rows of a pose are held.
 
 **The controller** (:func:`generic_controller`): bmarm_star's settings (100 Hz, K_p = 200,
 K_d = 28, α = 10⁻⁶, β = 0, manipulability on where the robot has cable-driven coordinates) plus
 the null-space damping / posture term and the damped pseudo-inverse (docs/choices.md gives the
 values and why). The run fails when the tracking error exceeds 10 % of s, so ``success`` means
-the robot followed the trajectory within that bound for the whole run.
+the robot followed the trajectory within that bound for the whole run (an orientation-only
+space has no position error: its goal, 10 % of the amplitude, is reported, not enforced).
 """
 
 from __future__ import annotations

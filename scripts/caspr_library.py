@@ -238,9 +238,21 @@ def _relative(text: str, library: Path) -> str:
     return text.replace(str(library) + "/", "").replace("|", "\\|").replace("\n", " ")
 
 
+def _run_counts(loaded: list, runs: dict) -> str:
+    """ "; untuned: T track, F fail, I infeasible start" for the loaded rows with a stored run."""
+    done = [runs[run_key(r.report)] for r in loaded if run_key(r.report) in runs]
+    if not done:
+        return ""
+    infeasible = sum(1 for d in done if (d.get("failure_reason") or "").startswith("infeasible start pose"))
+    tracks = sum(1 for d in done if d.get("success"))
+    fail = len(done) - tracks - infeasible
+    return f"; untuned: **{tracks} track**, {fail} fail, {infeasible} stop at the infeasible start"
+
+
 def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir: Path | None = None) -> str:
     """The markdown page: counts, then one row per listed model (module docstring)."""
-    columns = {"runs untuned": runs_column(load_runs())} if columns is None else columns
+    runs = load_runs() if columns is None else None
+    columns = {"runs untuned": runs_column(runs)} if columns is None else columns
     with tempfile.TemporaryDirectory() as tmp:
         rows = [import_entry(e, out_dir or Path(tmp)) for e in library_entries(library)]
         extra = [[f(r.report) for f in columns.values()] for r in rows]
@@ -253,6 +265,15 @@ def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir
         'operational sets. "loads" is the imported file loaded as a robot; "static" says whether',
         "tensions within the cable bounds (and free direct actuators) hold `q_initial` at rest.",
         "Refusals quote the importer's message (`FILE: ELEMENT: reason`, paths relative to the library).",
+        "",
+        '"runs untuned" is `drake-cable try FILE --duration 10` (`python scripts/caspr_library.py',
+        "--run`, stored in `caspr_library_runs.json`): 100 Hz, bmarm_star's settings plus the",
+        "null-space damping / posture term, a helix (or a circle) at 5 % of the estimated workspace;",
+        "the run fails once the tracking error exceeds 10 % of the trajectory's size s, so **tracks**",
+        "is the acceptance criterion (max error ≤ goal = 0.1 s). RMSE is of ‖e‖ over the position",
+        "rows; tick p50 is the controller tick's median (wall clock, a busy 2-core machine).",
+        "[choices.md](choices.md#a-first-run-on-any-model-drake-cable-try) says how the trajectory",
+        "is chosen.",
         "",
         "## Counts",
         "",
@@ -271,7 +292,9 @@ def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir
             + (f", {cased} only under another letter case" if cased else "")
             + f"): **{len(loaded)} imported and loaded**, {len(mine) - len(loaded)} refused"
             + (" (" + "; ".join(f"{n} {k}" for k, n in refused.most_common()) + ")" if refused else "")
-            + f"; start pose statically feasible for {static} of {len(loaded)}."
+            + f"; start pose statically feasible for {static} of {len(loaded)}"
+            + (_run_counts(loaded, runs) if runs is not None else "")
+            + "."
         )
     total = [r for r in rows if r.report is not None]
     lines += [

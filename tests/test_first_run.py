@@ -148,3 +148,36 @@ def test_a_fast_passive_mode_is_reported_with_the_rate_that_holds_it(tmp_path):
     assert note is not None and "--rate" in note
     path, _, _ = write_first_scenario("bmarm", tmp_path, "circle", 2.0, 0.5)
     assert "may diverge" in path.read_text()
+
+
+def test_an_orientation_only_space_turns_its_body(tmp_path):
+    from tests.model_cases import OPERATIONAL_SPACES, two_body_model
+
+    model = two_body_model("spatial_xyz", operational_space=OPERATIONAL_SPACES["orientation"])
+    for body in model["bodies"]:
+        body["joint"]["actuated"] = True
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(model))
+    robot = dc.load_robot(tmp_path / "m.yaml")
+    plan = plan_trajectory(robot, "helix", 2.0)
+    assert plan.section["shape"] == "hold" and plan.section["orientation"]["amplitude"] == pytest.approx(
+        WORKSPACE_SHARE * np.pi
+    )
+    assert (
+        main(
+            [
+                "try",
+                str(tmp_path / "m.yaml"),
+                "--duration",
+                "2",
+                "--out",
+                str(tmp_path / "o"),
+                "--no-animation",
+            ]
+        )
+        == 0
+    )
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["max_tracking_error"] is None
+    assert summary["max_orientation_error"] < 0.1 * plan.size
+    x_d = np.load(tmp_path / "o" / "trace.npz")["x_d"]
+    assert np.abs(x_d - x_d[0]).max() > 0.05  # it turns

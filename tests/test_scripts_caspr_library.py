@@ -117,3 +117,31 @@ def test_a_run_entry_comes_from_the_summary():
     entry = caspr_library._summary_entry(summary)
     assert entry["rmse"] == pytest.approx(5e-3)  # √(x² + y²): the position rows only
     assert entry["goal"] == 0.005 and entry["shape"] == "spherical_helix" and entry["tick_p50_ms"] == 0.3
+
+
+@pytest.mark.slow
+def test_a_stored_untuned_run_is_what_try_gives_today(tmp_path):
+    """The stored runs are not stale: one small model's 10 s run again gives its stored figures
+    (the run is deterministic; the tick time is wall clock and left out)."""
+    library = caspr_reference() / "library"
+    runs = caspr_library.load_runs()
+    key = "models_examples_Example_point_XZ"
+    assert key in runs, "run: python scripts/caspr_library.py --run"
+    entry = next(
+        e for e in caspr_library.library_entries(library) if e.listed == "models/examples/Example_point_XZ"
+    )
+    row = caspr_library.import_entry(entry, tmp_path)
+    again = caspr_library.run_model(Path(row.report.out), tmp_path / "run")
+    stored = runs[key]
+    for field in (
+        "success",
+        "failure_time",
+        "failure_reason",
+        "rmse",
+        "max_error",
+        "goal",
+        "size",
+        "shape",
+        "ticks",
+    ):
+        assert again[field] == stored[field], field

@@ -26,10 +26,11 @@ I − N onto range(Jᵀ), so g_t + γ g_n splits into ‖(I − N)(q̈ − q̈_T
 self-motion part becomes (N q̈_T + γ N q̈_P)/(1 + γ). With W_q ≠ I, N is oblique and the split
 is only approximate. With γ = 0 the term is not built and the QP is the paper's, bit for bit.
 
-Why gains per tick: a held actuation lets a light link run away between ticks as e^{ωt}; the
-target is only met at the tick's instant, so what stabilises such a mode is a per-tick
-correction (κ_p ≈ 0.2-0.5, κ_d ≈ 1-2 hold ωT_s up to ≈ 1.9 for a single mode, see
-docs/choices.md), not gains in 1/s² that would mean different things at 100 Hz and 1 kHz.
+Why gains per tick: the target is met only at the tick's instant and the actuation is then
+held, so what the term can do is a correction per tick (κ_d = 1: the velocity gone after one
+tick), the same at 100 Hz and at 1 kHz, not gains in 1/s² whose effect depends on the rate. A
+mode that grows between ticks as e^{ωt} under the held actuation (a light link, as in 8S_neck)
+is held by such a correction only while ωT_s stays about 1 or below (docs/choices.md).
 
 Like an avoidance function (:mod:`~drake_cable.control.avoidance`) the term is a plain object
 evaluated on the tick's :class:`~drake_cable.model.tick_terms.TickTerms`; it returns a
