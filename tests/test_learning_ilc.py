@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -136,33 +135,37 @@ def test_particle_swarm_rollout_count_includes_the_theta0_baseline(tmp_path):
         assert np.all(theta >= lower - 1e-12) and np.all(theta <= upper + 1e-12)
 
 
+# The killed run: the CLI in a subprocess whose checkpoint writer SIGKILLs the process right after
+# the first checkpoint (the end of iteration 1), so the kill lands at the same point on any machine.
+_KILL_AFTER_FIRST_CHECKPOINT = """
+import os, signal, sys
+from drake_cable.cli import main
+from drake_cable.learning import ilc
+save = ilc._save
+def save_then_die(*args, **kwargs):
+    save(*args, **kwargs)
+    os.kill(os.getpid(), signal.SIGKILL)
+ilc._save = save_then_die
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_kill_and_resume_gives_the_uninterrupted_result(serial_run, tmp_path):
     _, serial_out = serial_run
     scenario_file = tmp_path / "bmarm_star_ps.yaml"
     scenario_file.write_text(_scenario_yaml())
     out = tmp_path / "killed"
-    cmd = [
-        sys.executable,
-        "-m",
-        "drake_cable.cli",
-        "ilc",
-        str(scenario_file),
-        "--out",
-        str(out),
-        "--no-progress",
-    ]
+    args = ["ilc", str(scenario_file), "--out", str(out), "--no-progress"]
     env = dict(os.environ, LCM_DEFAULT_URL="memq://")
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline:  # kill it during iteration 2, after the first checkpoint
-        if (out / "history.csv").exists() and len(history(out)) >= 1 + 13:
-            break
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    killed = subprocess.run(
+        [sys.executable, "-c", _KILL_AFTER_FIRST_CHECKPOINT, *args], env=env, capture_output=True, timeout=600
+    )
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
     state = json.loads((out / "checkpoint.json").read_text())
     assert not state["finished"] and len(state["iterations"]) == 1
-    resumed = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=300)
+    assert len(history(out)) == 1 + 13  # the history agrees with the checkpoint: iteration 1 only
+    cmd = [sys.executable, "-m", "drake_cable.cli", *args]
+    resumed = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr
     assert "resumed" in resumed.stdout
     assert comparable_history(out) == comparable_history(serial_out)
