@@ -13,13 +13,17 @@ s/2 in the plane of two movable axes. Candidates are tried in order (helices abo
 the smallest workspace extent first, rising towards the box's centre first; then circles in the
 planes of the largest extents, their centre on the box's side first; a helix needs three
 movable axes): the first whose quasi-static dry run (:func:`static_dry_run`) reaches and holds
-every sample with tensions within bounds is taken, else the first, with a note. An
+every sample with tensions within bounds, the fastest mode growing under the held tensions
+along it staying at ωT_s ≤ ``FAST_MODE`` (:func:`path_growth_rate`), is taken; if every held
+path has a faster mode, the one whose fastest is slowest; if none is held, the first, with a note. An
 orientation-only space turns by 5 % of π about world z; the orientation rows of a pose are held.
 
 **The controller** (:func:`generic_controller`): bmarm_star's settings (100 Hz, K_p = 200,
 K_d = 28, α = 10⁻⁶, β = 0, manipulability on where the robot has cable-driven coordinates) plus
 the null-space damping / posture term and the damped pseudo-inverse (docs/choices.md gives the
-values and why). The run fails when the tracking error exceeds 10 % of s, so ``success`` means
+values and why); where the start pose, held by its static tensions, has a mode growing faster
+than ωT_s = ``FAST_MODE`` per tick, the term's gains are corrected for those modes
+(``null_space.held_modes``, :func:`~drake_cable.control.null_space.held_mode_gains`). The run fails when the tracking error exceeds 10 % of s, so ``success`` means
 the robot followed the trajectory within that bound for the whole run (an orientation-only
 space has no position error: its goal, 10 % of the amplitude, is reported, not enforced).
 """
@@ -77,6 +81,11 @@ GENERIC_CONTROLLER = {
     "pseudoinverse_damping": 0.01,
 }
 _AXES = "xyz"
+#: ωT_s above which a mode growing under the held actuation is "fast": the trajectory prefers
+#: paths that keep every mode below it, and where the start pose has a fast mode the null-space
+#: term corrects its gains for the modes (``null_space.held_modes``; it costs 2n evaluations of
+#: M, B, G and a small QP per tick, so only there).
+FAST_MODE = 1.0
 
 
 @dataclass
@@ -96,11 +105,15 @@ class TrajectoryPlan:
     notes: list[str]
 
 
-def generic_controller(robot: CableRobot) -> dict:
+def generic_controller(robot: CableRobot, rate_hz: float = 100.0) -> dict:
     """The ``controller`` section of a first run (module docstring)."""
     section = copy.deepcopy(GENERIC_CONTROLLER)
+    section["rate_hz"] = rate_hz
     if robot.m == 0 or len(robot.cable_driven_coordinates) == 0:
         section["manipulability"] = {"enabled": False}
+    a0 = minimum_norm_actuation(robot, robot.q_initial)
+    if a0 is not None and passive_growth_rate(robot, robot.q_initial, a0) / rate_hz > FAST_MODE:
+        section["null_space"]["held_modes"] = True
     return section
 
 
@@ -113,7 +126,9 @@ def _plane(u: int, w: int) -> str:
     return _AXES[u] + _AXES[w]
 
 
-def plan_trajectory(robot: CableRobot, shape: str = "helix", duration: float = 10.0) -> TrajectoryPlan:
+def plan_trajectory(
+    robot: CableRobot, shape: str = "helix", duration: float = 10.0, rate_hz: float = 100.0
+) -> TrajectoryPlan:
     """The first run's trajectory (module docstring)."""
     if shape not in TRAJECTORIES:
         raise DrakeCableError(f"--trajectory: expected one of {', '.join(TRAJECTORIES)}, got {shape!r}")
@@ -147,7 +162,7 @@ def plan_trajectory(robot: CableRobot, shape: str = "helix", duration: float = 1
         return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
     to_centre = workspace.centre - x0
     candidates = _candidates(shape, movable, extent, to_centre, size, duration)
-    chosen, note = _statically_feasible(robot, candidates, size)
+    chosen, note = _statically_feasible(robot, candidates, size, rate_hz)
     section, description = chosen
     notes.append(description)
     notes.append(note)
@@ -205,6 +220,12 @@ def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int =
     the self-motion held at q_initial) misses the path by more than a quarter of the tracking
     goal (out of reach) or reaches a pose that no tensions within their bounds hold at rest;
     None when every sample is reached and can be held."""
+    return dry_run_path(robot, section, size, samples)[0]
+
+
+def dry_run_path(robot: CableRobot, section: dict, size: float, samples: int = 40):
+    """:func:`static_dry_run`'s stop time and the held samples along the way: a list of
+    (q, a), a the minimum-norm static actuation at q."""
     config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
     q0 = robot.q_initial
     trajectory = make_trajectory(config, robot, q0)
@@ -215,6 +236,7 @@ def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int =
     damping = GENERIC_CONTROLLER["pseudoinverse_damping"]
     w_inv = np.ones(robot.n)
     q = q0.copy()
+    held = []
     for t in np.linspace(0.0, trajectory.duration, samples + 1)[1:]:
         x_d = trajectory.evaluate(t)[0]
         for _ in range(4):  # Newton steps onto x_d, the self-motion pulled back to q_initial
@@ -225,24 +247,54 @@ def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int =
             q = q + step + null_space_projector(J, w_inv, damping) @ (q0 - q)
         x, R = robot.operational_frame(q)
         miss = tracking_error(x, R, x_d, orientation)[space.position_rows]
-        if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or minimum_norm_actuation(robot, q) is None:
-            return float(t)
-    return None
+        a = minimum_norm_actuation(robot, q)
+        if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or a is None:
+            return float(t), held
+        held.append((q.copy(), a))
+    return None, held
 
 
-def _statically_feasible(robot: CableRobot, candidates: list, size: float):
-    """The first candidate whose static dry run holds throughout, and a note saying so."""
+def path_growth_rate(robot: CableRobot, held) -> float:
+    """The fastest held-actuation growth rate ω [1/s] over a dry run's held samples
+    (:func:`~drake_cable.model.statics.passive_growth_rate` at each (q, a))."""
+    return max((passive_growth_rate(robot, q, a) for q, a in held), default=0.0)
+
+
+def _statically_feasible(robot: CableRobot, candidates: list, size: float, rate_hz: float = 100.0):
+    """The candidate to run, and a note saying why: the first reached and held statically along
+    its whole path whose held modes stay slow enough for a per-tick correction (ωT_s ≤
+    ``FAST_MODE``, :func:`path_growth_rate`); if every such path has a faster mode, the one
+    whose fastest mode is slowest; if none is held, the first."""
     first = None
+    fast = []
     for i, (section, description) in enumerate(candidates):
-        stop = static_dry_run(robot, section, size)
-        if stop is None:
-            tried = f" (the {i} before it leave the reachable or static workspace)" if i else ""
-            note = f"chosen: the first candidate reached and held statically along its whole path{tried}"
-            if section["shape"] != candidates[0][0]["shape"]:
-                note += "; no helix is, so a circle instead"
-            return (section, description), note
-        if first is None:
-            first = stop
+        stop, held = dry_run_path(robot, section, size)
+        if stop is not None:
+            first = stop if first is None else first
+            continue
+        omega = path_growth_rate(robot, held)
+        if omega / rate_hz > FAST_MODE:
+            fast.append((omega, i))
+            continue
+        skipped = i - len(fast)
+        tried = f" (the {skipped} before it leave the reachable or static workspace)" if skipped else ""
+        note = f"chosen: the first candidate reached and held statically along its whole path{tried}"
+        if fast:
+            note += (
+                f"; {len(fast)} before it are held too but a mode grows faster than "
+                f"ωT_s = {FAST_MODE:g} per tick at {rate_hz:g} Hz on their paths"
+            )
+        if section["shape"] != candidates[0][0]["shape"]:
+            note += "; no helix is, so a circle instead"
+        return (section, description), note
+    if fast:
+        omega, i = min(fast)
+        note = (
+            f"chosen: of the {len(fast)} candidates reached and held statically along their whole path, "
+            f"each has a mode growing faster than ωT_s = {FAST_MODE:g} per tick at {rate_hz:g} Hz "
+            f"under its held tensions somewhere on it; this one's fastest is the slowest (ω = {omega:.3g}/s)"
+        )
+        return candidates[i], note
     return candidates[0], (
         f"no candidate is reached and held statically along its path (the preferred one leaves at t = {first:.2f} s): "
         "expect the run to fail"
@@ -269,8 +321,9 @@ def fast_mode_note(robot: CableRobot, rate_hz: float) -> str | None:
     faster = int(math.ceil(omega / 0.5 / 100.0) * 100)
     return (
         f"held by its static tensions the start pose has a mode growing as e^(wt), w = {omega:.3g}/s: "
-        f"wT = {omega / rate_hz:.2g} per tick at {rate_hz:g} Hz, more than a per-tick correction holds "
-        f"(about 1): the run may diverge; a rate of {faster} Hz gives wT = 0.5 (--rate {faster})"
+        f"wT = {omega / rate_hz:.2g} per tick at {rate_hz:g} Hz, more than a free-mass per-tick correction holds "
+        f"(about 1): the run may diverge; the null-space term's gains are corrected for such modes "
+        f"(controller.null_space.held_modes), and a rate of {faster} Hz gives wT = 0.5 (--rate {faster})"
     )
 
 
@@ -284,7 +337,7 @@ def write_first_scenario(
     if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and 0.0 < rate_hz <= 10_000.0):
         raise DrakeCableError(f"--rate: must be a control rate in (0, 10000] Hz, got {rate_hz}")
     robot = load_robot(model)
-    plan = plan_trajectory(robot, shape, float(duration))
+    plan = plan_trajectory(robot, shape, float(duration), float(rate_hz))
     warning = fast_mode_note(robot, rate_hz)
     if warning:
         plan.notes.append(warning)
@@ -293,7 +346,7 @@ def write_first_scenario(
         "name": f"try_{robot.name}",
         "robot": _robot_field(model),
         "trajectory": plan.section,
-        "controller": {**generic_controller(robot), "rate_hz": rate_hz},
+        "controller": generic_controller(robot, rate_hz),
         "theta": {"alpha": 1.0e-6, "beta": 0.0},
         "simulation": {"max_tracking_error": _round(limit)},
     }

@@ -9,12 +9,14 @@ from drake_cable.control.diagnostics import OK
 from drake_cable.control.null_space import (
     NullSpaceCost,
     NullSpaceDamping,
+    held_mode_gains,
     null_space_projector,
     posture_acceleration,
 )
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.reactive import ReactiveLaw
 from drake_cable.control.tracking import weighted_pseudoinverse
+from drake_cable.model.statics import held_actuation_jacobian, minimum_norm_actuation
 
 RNG = np.random.default_rng(7)
 
@@ -184,3 +186,58 @@ def test_the_weighted_pseudoinverse_damping_zero_is_exact():
     J = RNG.normal(size=(3, 5))
     w = RNG.uniform(0.5, 2, 5)
     assert np.array_equal(weighted_pseudoinverse(J, w, 0.0), weighted_pseudoinverse(J, w))
+
+
+def _held_tick(lam: float, period: float, kd: float, kp: float) -> np.ndarray:
+    """The exact per-tick closed loop of d̈ = λ(d − d_k) + u, u = −k_d ḋ_k − k_p d_k held over the
+    tick (an independent exponential of the continuous system, not the module's closed forms)."""
+    from scipy.linalg import expm
+
+    E = expm(np.array([[0.0, 1.0, 0.0], [lam, 0.0, 1.0], [0.0, 0.0, 0.0]]) * period)
+    F = np.array([[1.0, E[0, 1]], [0.0, E[1, 1]]])
+    G = np.array([E[0, 2], E[1, 2]])
+    return F - np.outer(G, [kp, kd])
+
+
+def test_held_mode_gains_are_the_free_mass_gains_without_passive_modes():
+    K_d, K_p = held_mode_gains(np.zeros((3, 3)), 0.01, 1.0, 0.2)
+    np.testing.assert_allclose(K_d, 100.0 * np.eye(3), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(K_p, 2000.0 * np.eye(3), rtol=1e-9, atol=1e-9)
+
+
+def test_held_mode_gains_give_every_mode_the_free_mass_closed_loop():
+    T, kd, kp = 0.01, 1.0, 0.2
+    free = np.sort(np.abs(np.linalg.eigvals(_held_tick(0.0, T, kd / T, kp / T**2))))
+    lams = np.array([(2.3 / T) ** 2, (0.7 / T) ** 2, 0.0, -((0.9 / T) ** 2)])  # ωT 2.3, 0.7, 0, 0.9 rad
+    S = RNG.normal(size=(4, 4)) + 3.0 * np.eye(4)
+    A = S @ np.diag(lams) @ np.linalg.inv(S)  # modes that are not the joints
+    K_d, K_p = held_mode_gains(A, T, kd, kp)
+    Si = np.linalg.inv(S)
+    for i, lam in enumerate(lams):
+        kd_i, kp_i = (Si @ K_d @ S)[i, i], (Si @ K_p @ S)[i, i]
+        poles = np.sort(np.abs(np.linalg.eigvals(_held_tick(lam, T, kd_i, kp_i))))
+        np.testing.assert_allclose(poles, free, atol=1e-6)
+    np.testing.assert_allclose(Si @ K_d @ S, np.diag(np.diag(Si @ K_d @ S)), atol=1e-6 * np.abs(K_d).max())
+    # the free-mass gains do not hold the fast growing mode: it grows every tick
+    assert max(abs(np.linalg.eigvals(_held_tick(lams[0], T, kd / T, kp / T**2)))) > 1.5
+
+
+def test_held_modes_in_a_term_are_computed_at_each_ticks_pose(robots):
+    robot = robots["bmarm"]
+    settings = NullSpaceSettings(weight=10.0, damping=1.0, stiffness=0.2, held_modes=True)
+    term = NullSpaceDamping(robot, settings, 0.01, np.ones(4), posture=None)
+    a0 = minimum_norm_actuation(robot, robot.q_initial)
+    expected = held_mode_gains(held_actuation_jacobian(robot, robot.q_initial, a0), 0.01, 1.0, 0.2)
+    np.testing.assert_array_equal(term.gains[0], expected[0])
+    q, v = robot.q_initial + 0.01, np.full(4, 0.05)
+    terms = robot.tick_terms(q, v)
+    cost = term.evaluate(terms)  # linearised again at the tick's pose
+    a1 = minimum_norm_actuation(robot, q)
+    K_d, K_p = held_mode_gains(held_actuation_jacobian(robot, q, a1), 0.01, 1.0, 0.2)
+    assert not np.allclose(K_p, expected[1])
+    np.testing.assert_allclose(cost.target, -(11.0 / 10.0) * (K_d @ v + K_p @ (q - robot.q_initial)))
+    plain = NullSpaceDamping(robot, NullSpaceSettings(weight=10.0, stiffness=0.2), 0.01, np.ones(4), None)
+    assert plain.gains is None
+    np.testing.assert_array_equal(
+        plain.evaluate(terms).target, posture_acceleration(q, v, robot.q_initial, 1.0, 0.2, 0.01)
+    )

@@ -181,3 +181,13 @@ def test_an_orientation_only_space_turns_its_body(tmp_path):
     assert summary["max_orientation_error"] < 0.1 * plan.size
     x_d = np.load(tmp_path / "o" / "trace.npz")["x_d"]
     assert np.abs(x_d - x_d[0]).max() > 0.05  # it turns
+
+
+def test_held_modes_and_the_slowest_path_where_a_mode_is_fast_per_tick():
+    robot = dc.load_robot("bmarm")  # its start's fastest held mode: ω ≈ 39/s
+    assert "held_modes" not in generic_controller(robot, 100.0)["null_space"]  # ωT_s ≈ 0.4
+    assert generic_controller(robot, 20.0)["null_space"]["held_modes"] is True  # ωT_s ≈ 2
+    quick = plan_trajectory(robot, "helix", 10.0, 100.0)
+    assert "faster than" not in quick.notes[-1]
+    slow = plan_trajectory(robot, "helix", 10.0, 0.5)  # at 0.5 Hz every held path is fast
+    assert "this one's fastest is the slowest" in slow.notes[-1]

@@ -169,12 +169,17 @@ class NullSpaceSettings:
         stiffness: κ_p ≥ 0, the share of the posture error the target closes per tick² (0: pure
             damping, no posture).
         posture: q_P (model order, one entry per joint), or None for the run's start pose.
+        held_modes: correct the per-tick gains for the modes that the held actuation leaves
+            growing or oscillating between ticks (A = ∂q̈/∂q at q_P under its static tensions;
+            :func:`~drake_cable.control.null_space.held_mode_gains`): every mode then gets the
+            sampled closed loop that κ_d, κ_p give a free mass. False: the gains κ_d/T_s, κ_p/T_s².
     """
 
     weight: float = 0.0
     damping: float = 1.0
     stiffness: float = 0.0
     posture: list[float] | None = None
+    held_modes: bool = False
 
     def problems(self) -> Problems:
         out: Problems = []

@@ -46,8 +46,18 @@ import numpy as np
 
 from drake_cable.config.controller import NullSpaceSettings
 from drake_cable.control.tracking import weighted_pseudoinverse
+from drake_cable.model.statics import held_actuation_jacobian, minimum_norm_actuation
 
-__all__ = ["NullSpaceCost", "NullSpaceDamping", "null_space_projector", "posture_acceleration"]
+__all__ = [
+    "NullSpaceCost",
+    "NullSpaceDamping",
+    "held_mode_gains",
+    "null_space_projector",
+    "posture_acceleration",
+]
+
+#: V of A = VΛV⁻¹ more ill-conditioned than this: the modes are not trusted, free-mass gains kept.
+_MODES_COND_MAX = 1e8
 
 
 def null_space_projector(J: np.ndarray, w_inv: np.ndarray, damping: float = 0.0) -> np.ndarray:
@@ -64,6 +74,60 @@ def posture_acceleration(q, v, posture, damping: float, stiffness: float, period
     return -(damping / period) * np.asarray(v) - (stiffness / (period * period)) * (
         np.asarray(q) - np.asarray(posture)
     )
+
+
+def _tick_response(lam: complex, period: float):
+    """One tick of d̈ = λd + u from d = 0, ḋ: (Φ₁₂, Φ₂₂, Γ₁, Γ₂), i.e. d(T) = Φ₁₂ḋ + Γ₁u,
+    ḋ(T) = Φ₂₂ḋ + Γ₂u (u held): Φ₂₂ = cosh(√λ T), Φ₁₂ = Γ₂ = sinh(√λ T)/√λ,
+    Γ₁ = (cosh(√λ T) − 1)/λ (complex λ allowed; their series where |λ|T² is small)."""
+    T = period
+    x = lam * T * T
+    if abs(x) < 1e-3:
+        s12 = T * (1.0 + x / 6.0 + x * x / 120.0)
+        g1 = T * T / 2.0 * (1.0 + x / 12.0 + x * x / 360.0)
+        c22 = 1.0 + x / 2.0 + x * x / 24.0
+    else:
+        w = np.sqrt(complex(lam))
+        c22 = np.cosh(w * T)
+        s12 = np.sinh(w * T) / w
+        g1 = (c22 - 1.0) / lam
+    return s12, c22, g1, s12
+
+
+def held_mode_gains(A: np.ndarray, period: float, damping: float, stiffness: float):
+    """(K_d [1/s], K_p [1/s²]), (n, n) each: the per-tick gains corrected for the modes of the
+    held actuation, so that q̈_P = −K_d q̇ − K_p (q − q_P).
+
+    Between two ticks a mode of A = ∂q̈/∂q (eigenvalue λ) evolves as d̈ = λd + u while the
+    actuation is held (u: the tick's commanded acceleration). With the free-mass gains
+    (κ_d/T_s, κ_p/T_s²) its per-tick closed loop has the poles of a free mass only for λ = 0; a
+    mode with λT_s² of order 1 (ωT_s ≈ 1, a light link under large tensions) is then unstable.
+    Here each mode gets the gains (k_p, k_d) whose sampled closed loop x_{k+1} = (F − G k) x_k,
+    F = [[1, Φ₁₂], [0, Φ₂₂]], G = [Γ₁, Γ₂] (:func:`_tick_response`), has the characteristic
+    polynomial that (κ_d, κ_p) give a free mass; K = V diag(k) V⁻¹ (real part). For A = 0 this
+    is exactly (κ_d/T_s) I and (κ_p/T_s²) I. A mode that one held tick cannot steer (a
+    resonance, ωT_s = π) or an ill-conditioned V keeps the free-mass gains."""
+    n = A.shape[0]
+    T = period
+    free_d, free_p = damping / T, stiffness / (T * T)
+    # the free mass's closed loop: trace and determinant of F0 − G0 k0
+    trace0 = 2.0 - stiffness / 2.0 - damping
+    det0 = (1.0 - stiffness / 2.0) * (1.0 - damping) + stiffness * (1.0 - damping / 2.0)
+    lams, V = np.linalg.eig(A)
+    if not np.all(np.isfinite(lams)) or np.linalg.cond(V) > _MODES_COND_MAX:
+        return free_d * np.eye(n), free_p * np.eye(n)
+    kd = np.full(n, free_d, dtype=complex)
+    kp = np.full(n, free_p, dtype=complex)
+    for i, lam in enumerate(lams):
+        s12, c22, g1, g2 = _tick_response(complex(lam), T)
+        # tr(F − Gk) = 1 + Φ₂₂ − (k_p Γ₁ + k_d Γ₂); det(F − Gk) = Φ₂₂ − k·adj(F)G
+        system = np.array([[g1, g2], [c22 * g1 - s12 * g2, g2]])
+        rhs = np.array([1.0 + c22 - trace0, c22 - det0])
+        if abs(np.linalg.det(system)) < 1e-6 * T**3:
+            continue
+        kp[i], kd[i] = np.linalg.solve(system, rhs)
+    V_inv = np.linalg.inv(V)
+    return (V @ np.diag(kd) @ V_inv).real, (V @ np.diag(kp) @ V_inv).real
 
 
 @dataclass
@@ -124,13 +188,47 @@ class NullSpaceDamping:
         self.period = period
         self.w_inv = np.asarray(w_inv, dtype=float)
         self.pinv_damping = damping
+        #: (K_d, K_p) corrected for the held actuation's modes (``settings.held_modes``), else None.
+        self.gains = None
+        self.notes: list[str] = []
+        self._robot = robot
+        if settings.held_modes:
+            self.gains = self._held_gains(q_P)
+            if self.gains is None:
+                self.gains = self._free_gains()
+                self.notes.append(
+                    "null_space.held_modes: no tensions hold the posture at rest, free-mass gains until a pose they hold"
+                )
+
+    def _free_gains(self):
+        n, T, s = self._robot.n, self.period, self.settings
+        return (s.damping / T) * np.eye(n), (s.stiffness / (T * T)) * np.eye(n)
+
+    def _held_gains(self, q):
+        """:func:`held_mode_gains` about q under its minimum-norm static tensions (None if none hold q)."""
+        a0 = minimum_norm_actuation(self._robot, q)
+        if a0 is None:
+            return None
+        A = held_actuation_jacobian(self._robot, q, a0)
+        return held_mode_gains(A, self.period, self.settings.damping, self.settings.stiffness)
 
     def evaluate(self, terms) -> NullSpaceCost:
         """The term at this tick (J, q, q̇ from ``terms``)."""
         s = self.settings
+        if self.gains is None:
+            target = posture_acceleration(terms.q, terms.v, self.posture, s.damping, s.stiffness, self.period)
+        else:
+            # the modes move with the pose and its tensions: linearised again at every tick (a
+            # refresh every 2 ticks already lets 8S_neck's modes run away at 100 Hz)
+            self.gains = self._held_gains(np.asarray(terms.q, dtype=float)) or self.gains
+            K_d, K_p = self.gains
+            # the cost meets γ/(1 + γ) of the target in the self-motion (module docstring):
+            # scaled up, the self-motion gets the whole correction the gains are designed for
+            full = (1.0 + s.weight) / s.weight
+            target = -full * (K_d @ np.asarray(terms.v) + K_p @ (np.asarray(terms.q) - self.posture))
         return NullSpaceCost(
             name=self.name,
             weight=s.weight,
             projector=null_space_projector(terms.J, self.w_inv, self.pinv_damping),
-            target=posture_acceleration(terms.q, terms.v, self.posture, s.damping, s.stiffness, self.period),
+            target=target,
         )

@@ -45,11 +45,10 @@ def static_imbalance(robot: CableRobot, q) -> float:
     return float(np.linalg.norm(B @ result.GetSolution(a) - G))
 
 
-def passive_growth_rate(robot: CableRobot, q, a, step: float = 1e-6) -> float:
-    """ω [1/s] of the fastest mode that grows as e^{ωt} about the rest pose q under a held
-    actuation a (0 if none grows): the largest real eigenvalue of ∂q̈/∂q, q̈ = M⁻¹(B(q)a − G(q))
-    by central differences, as √λ. Between two control ticks such a mode grows by e^{ωT_s}; a
-    per-tick correction holds it only while ωT_s stays about 1 or below."""
+def held_actuation_jacobian(robot: CableRobot, q, a, step: float = 1e-6) -> np.ndarray:
+    """A = ∂q̈/∂q (n, n) [1/s²] about the rest pose q under a held actuation a, with
+    q̈ = M⁻¹(B(q)a − G(q)) (velocities zero), by central differences of ``step``: the passive
+    stiffness, per unit mass, that acts between two control ticks while a is held."""
     q = np.asarray(q, dtype=float)
     n = robot.n
 
@@ -61,5 +60,14 @@ def passive_growth_rate(robot: CableRobot, q, a, step: float = 1e-6) -> float:
         dq = np.zeros(n)
         dq[j] = step
         A[:, j] = (accel(q + dq) - accel(q - dq)) / (2.0 * step)
-    largest = float(np.max(np.linalg.eigvals(A).real))
+    return A
+
+
+def passive_growth_rate(robot: CableRobot, q, a, step: float = 1e-6) -> float:
+    """ω [1/s] of the fastest mode that grows as e^{ωt} about the rest pose q under a held
+    actuation a (0 if none grows): the largest real eigenvalue of ∂q̈/∂q
+    (:func:`held_actuation_jacobian`) as √λ. Between two control ticks such a mode grows by
+    e^{ωT_s}; a per-tick correction with gains for a free mass holds it only while ωT_s stays
+    about 1 or below (the null-space term's ``held_modes`` corrects its gains for such modes)."""
+    largest = float(np.max(np.linalg.eigvals(held_actuation_jacobian(robot, q, a, step)).real))
     return float(np.sqrt(largest)) if largest > 0.0 else 0.0
