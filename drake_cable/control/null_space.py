@@ -30,7 +30,9 @@ Why gains per tick: the target is met only at the tick's instant and the actuati
 held, so what the term can do is a correction per tick (κ_d = 1: the velocity gone after one
 tick), the same at 100 Hz and at 1 kHz, not gains in 1/s² whose effect depends on the rate. A
 mode that grows between ticks as e^{ωt} under the held actuation (a light link, as in 8S_neck)
-is held by such a correction only while ωT_s stays about 1 or below (docs/choices.md).
+is held by such a correction only while ωT_s stays about 1 or below (docs/choices.md);
+``settings.held_modes`` then replaces the scalar gains by matrices designed mode by mode for the
+held tick (:func:`held_mode_gains`), linearised again at every tick's pose.
 
 Like an avoidance function (:mod:`~drake_cable.control.avoidance`) the term is a plain object
 evaluated on the tick's :class:`~drake_cable.model.tick_terms.TickTerms`; it returns a
