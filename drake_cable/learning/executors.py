@@ -88,7 +88,8 @@ class DaskExecutor:
 
     ``address=None`` starts a private local cluster of ``workers`` processes bound to
     127.0.0.1 with no dashboard; otherwise it connects to an existing scheduler
-    (``"tcp://host:8786"``). (Ray was the first choice, but Ray 2.61's raylet, GCS and worker
+    (``"tcp://host:8786"``) and uses up to ``workers`` of the Dask workers connected to it at
+    start-up, one actor on each. (Ray was the first choice, but Ray 2.61's raylet, GCS and worker
     servers listen on all interfaces whatever ``node_ip_address`` says, so it cannot be
     confined to loopback on this machine.)
     """
@@ -118,11 +119,17 @@ class DaskExecutor:
             self._client = Client(self._cluster)
         else:
             self._client = Client(address)
-        n_available = len(self._client.scheduler_info()["workers"])
-        self.workers = max(1, min(workers, n_available))
+        available = sorted(self._client.ncores())  # worker address: threads
+        self.workers = max(1, min(workers, len(available)))
         text = scenario_to_yaml(scenario)
+        # One actor per Dask worker while there are enough of them (actors placed freely could
+        # share one worker and leave another idle); with none connected yet, wherever one comes.
+        places = [[available[i]] if available else None for i in range(self.workers)]
         futures = [
-            self._client.submit(RolloutWorker, text, actor=True, pure=False) for _ in range(self.workers)
+            self._client.submit(
+                RolloutWorker, text, actor=True, pure=False, workers=w, allow_other_workers=w is None
+            )
+            for w in places
         ]
         self._actors = [f.result() for f in futures]
 
