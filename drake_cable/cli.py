@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_cable import bench
+from drake_cable import bench, bench_executors
 from drake_cable.closed_loop import build_closed_loop
 from drake_cable.emulator.arm import ArmEmulator
 from drake_cable.emulator.lockstep import clock_client, clock_listener, serve_clock
@@ -71,6 +71,19 @@ def _cmd_bench(args) -> int:
             "spiderarm_rose_ilc", rollouts=rollouts, workers=(1, 2), duration=args.duration
         )
         print(bench.format_table(rows, f"ILC rollouts of spiderarm_rose_ilc, the same {rollouts} thetas", ""))
+        return 0
+    if args.what == "executors":
+        rollouts = args.repeats or 8
+        name = args.scenario or "spiderarm_rose_ilc"
+        rows = bench_executors.bench_executors(
+            name, rollouts=rollouts, workers=(1, 2), duration=args.duration, address=args.scheduler
+        )
+        where = f"Dask at {args.scheduler}" if args.scheduler else "Dask: a local cluster on 127.0.0.1"
+        title = (
+            f"ILC executors on {name}: the same {rollouts} thetas, 3 timed passes each ({where}); "
+            f"loop-speed figure {bench.loop_speed_figure():.2f} s"
+        )
+        print(bench.format_table(rows, title, "ms"))
         return 0
     if args.what == "hardware":
         repeats = args.repeats or 1
@@ -483,13 +496,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model", "controller", "ilc", "hardware"])
+    p.add_argument("what", choices=["model", "controller", "ilc", "executors", "hardware"])
     p.add_argument(
         "--repeats",
         type=int,
-        help="calls (model, default 2000), runs (controller, hardware: default 1) or rollouts (ilc, default 8)",
+        help="calls (model, default 2000), runs (controller, hardware: default 1) or rollouts "
+        "(ilc, executors: default 8)",
     )
-    p.add_argument("--duration", type=float, help="controller, ilc, hardware: shorten the runs [s]")
+    p.add_argument(
+        "--duration", type=float, help="controller, ilc, executors, hardware: shorten the runs [s]"
+    )
+    p.add_argument(
+        "--scenario", help="executors: a scenario with an ilc section (default spiderarm_rose_ilc)"
+    )
+    p.add_argument(
+        "--scheduler", help="executors: Dask on an existing scheduler (default: a private local cluster)"
+    )
     p.add_argument(
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )

@@ -26,7 +26,7 @@ LAYERS = [
     ["run_loop"],  # one run loop
     ["outputs"],  # a run's files
     ["runner", "learning", "first_run"],  # runs, the ILC, a first run on any model
-    ["study", "bench"],  # studies, benchmarks
+    ["study", "bench", "bench_executors"],  # studies, benchmarks
     ["cli"],  # the command line
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
