@@ -4,15 +4,16 @@ overhead of each (``drake-cable bench executors``).
 The same θs (the first pattern-search poll points of the scenario) run through the serial
 executor, a local process pool and Dask (a private local cluster on 127.0.0.1, or an existing
 scheduler), with 1, 2, … workers, all in one run so that the figures compare on a shared
-machine. Worker start-up and diagram building are left out (once per ILC run): each executor
-first runs all the θs once untimed, then ``passes`` timed times.
+machine. Worker start-up and diagram building are left out (once per ILC run): every executor
+is started and runs all the θs once untimed, then the timed passes take turns, one pass per
+executor in a round, so that a change in the machine's load hits them all alike.
 
-Overhead per rollout [ms] = workers × wall / rollouts − the serial in-process rollout time (the
-median of the serial executor's rollouts, measured in the same run): what a rollout costs a
-worker beyond the rollout itself. ``outside_ms`` is the part spent outside the rollout as the
-worker timed it (transport, scheduling, idle workers waiting for the last rollout); the rest
-is the rollout running slower in a worker (cores shared with the other workers and the
-parent).
+Overhead per rollout [ms] = workers × wall / rollouts − the serial in-process rollout time
+(the mean of the serial executor's rollouts as ``RolloutWorker`` times them, measured in the
+same run): what a rollout costs a worker beyond the rollout itself. ``outside_ms`` is the part
+spent outside the rollout as the worker timed it (transport, scheduling, idle workers waiting
+for the last rollout); the rest is the rollout running slower in a worker (cores shared with
+the other workers and the parent).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ def bench_executors(
 
     Row fields: ``rollouts_per_s`` (median pass, and the range over passes), ``ms_per_rollout``
     (wall / rollouts, p50 / p99 over passes), ``rollout_ms`` (the rollouts' own time inside
-    the workers, median), ``overhead_ms`` and ``outside_ms`` (module docstring), ``speed_up``
+    the workers, mean), ``overhead_ms`` and ``outside_ms`` (module docstring), ``speed_up``
     (rollouts/s over the serial executor's) and ``same_P`` (every record's outcome and parts
     of P equal the serial executor's, bit for bit).
     """
@@ -64,41 +65,46 @@ def bench_executors(
     points = make_optimizer(scenario.ilc, scenario.theta0(n), lower, upper).ask()
     thetas = [points[i % len(points)] for i in range(rollouts)]
     plans = [("serial", 1)] + [(kind, w) for kind in ("process", "dask") for w in workers]
-    measured = []
-    for kind, w in plans:
-        ex = make_executor(kind, scenario, w, address if kind == "dask" else None)
-        try:
-            ex.map(thetas)  # warm-up: every worker has built its diagram and run
-            walls, records = [], []
-            for _ in range(passes):
+    executors = []
+    try:
+        for kind, w in plans:
+            executors.append(make_executor(kind, scenario, w, address if kind == "dask" else None))
+            executors[-1].map(thetas)  # warm-up: every worker has built its diagram and run
+        walls = np.zeros((len(plans), passes))
+        records = [[] for _ in plans]
+        for p in range(passes):  # interleaved: a change in the machine's load hits every executor
+            for i, ex in enumerate(executors):
                 t0 = time.perf_counter()
-                records += ex.map(thetas)
-                walls.append(time.perf_counter() - t0)
-        finally:
+                records[i] += ex.map(thetas)
+                walls[i, p] = time.perf_counter() - t0
+    finally:
+        for ex in executors:
             ex.close()
-        measured.append((kind, ex.workers, np.array(walls), records))
-    serial_rollout = float(np.median([r.wall_time_s for r in measured[0][3]]))
-    serial_outcomes = [_outcome(r) for r in measured[0][3]]
+    # mean rollout times: the wall of a pass is a sum over its rollouts
+    serial_rollout = float(np.mean([r.wall_time_s for r in records[0]]))
+    serial_outcomes = [_outcome(r) for r in records[0]]
     rows = []
-    for kind, w, walls, records in measured:
-        per_rollout = walls / rollouts
-        in_worker = float(np.median([r.wall_time_s for r in records]))
+    for (kind, _), ex, wall, recs in zip(plans, executors, walls, records):
+        w = ex.workers
+        per_rollout = wall / rollouts
+        in_worker = float(np.mean([r.wall_time_s for r in recs]))
+        busy = w * np.median(per_rollout)  # a worker's wall per rollout
         rows.append(
             {
                 "robot": f"{scenario_name} ({scenario.run_duration():g} s)",
                 "executor": kind,
                 "workers": w,
                 "rollouts": f"{passes} x {rollouts}",
-                "rollouts_per_s": f"{rollouts / np.median(walls):.3f} ({rollouts / walls.max():.3f}-{rollouts / walls.min():.3f})",
+                "rollouts_per_s": f"{rollouts / np.median(wall):.3f} ({rollouts / wall.max():.3f}-{rollouts / wall.min():.3f})",
                 "ms_per_rollout": (
                     float(np.median(per_rollout) * 1e3),
                     float(np.percentile(per_rollout, 99) * 1e3),
                 ),
                 "rollout_ms": f"{in_worker * 1e3:.0f}",
-                "overhead_ms": f"{round((w * np.median(per_rollout) - serial_rollout) * 1e3)}",
-                "outside_ms": f"{round((w * np.median(per_rollout) - in_worker) * 1e3)}",
-                "speed_up": f"{np.median(measured[0][2]) / np.median(walls):.2f}x",
-                "same_P": "yes" if [_outcome(r) for r in records] == serial_outcomes else "NO",
+                "overhead_ms": f"{round((busy - serial_rollout) * 1e3)}",
+                "outside_ms": f"{round((busy - in_worker) * 1e3)}",
+                "speed_up": f"{np.median(walls[0]) / np.median(wall):.2f}x",
+                "same_P": "yes" if [_outcome(r) for r in recs] == serial_outcomes else "NO",
             }
         )
     return rows
