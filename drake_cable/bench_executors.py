@@ -51,8 +51,9 @@ def bench_executors(
 
     Row fields: ``rollouts_per_s`` (median pass, and the range over passes), ``ms_per_rollout``
     (wall / rollouts, p50 / p99 over passes), ``rollout_ms`` (the rollouts' own time inside
-    the workers, mean), ``overhead_ms`` and ``outside_ms`` (module docstring), ``speed_up``
-    (rollouts/s over the serial executor's) and ``same_P`` (every record's outcome and parts
+    the workers, mean of a pass), ``overhead_ms`` and ``outside_ms`` (module docstring),
+    ``speed_up`` (the serial pass's wall over this one's in the same round); all but the
+    first two are medians over the rounds. ``same_P`` (every record's outcome and parts
     of P equal the serial executor's, bit for bit).
     """
     if rollouts < 1 or passes < 1:
@@ -80,15 +81,20 @@ def bench_executors(
     finally:
         for ex in executors:
             ex.close()
-    # mean rollout times: the wall of a pass is a sum over its rollouts
-    serial_rollout = float(np.mean([r.wall_time_s for r in records[0]]))
+
+    # Per round (pass p of every executor): mean rollout times, as the wall of a pass sums its
+    # rollouts; the figures are the medians over the rounds.
+    def mean_rollout(recs, p):
+        return np.mean([r.wall_time_s for r in recs[p * rollouts : (p + 1) * rollouts]])
+
+    serial = np.array([mean_rollout(records[0], p) for p in range(passes)])
     serial_outcomes = [_outcome(r) for r in records[0]]
     rows = []
     for (kind, _), ex, wall, recs in zip(plans, executors, walls, records):
         w = ex.workers
         per_rollout = wall / rollouts
-        in_worker = float(np.mean([r.wall_time_s for r in recs]))
-        busy = w * np.median(per_rollout)  # a worker's wall per rollout
+        in_worker = np.array([mean_rollout(recs, p) for p in range(passes)])
+        busy = w * per_rollout  # a worker's wall per rollout, per round
         rows.append(
             {
                 "robot": f"{scenario_name} ({scenario.run_duration():g} s)",
@@ -100,10 +106,10 @@ def bench_executors(
                     float(np.median(per_rollout) * 1e3),
                     float(np.percentile(per_rollout, 99) * 1e3),
                 ),
-                "rollout_ms": f"{in_worker * 1e3:.0f}",
-                "overhead_ms": f"{round((busy - serial_rollout) * 1e3)}",
-                "outside_ms": f"{round((busy - in_worker) * 1e3)}",
-                "speed_up": f"{np.median(walls[0]) / np.median(wall):.2f}x",
+                "rollout_ms": f"{np.median(in_worker) * 1e3:.0f}",
+                "overhead_ms": f"{round(np.median(busy - serial) * 1e3)}",
+                "outside_ms": f"{round(np.median(busy - in_worker) * 1e3)}",
+                "speed_up": f"{np.median(walls[0] / wall):.2f}x",
                 "same_P": "yes" if [_outcome(r) for r in recs] == serial_outcomes else "NO",
             }
         )

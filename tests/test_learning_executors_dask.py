@@ -194,7 +194,7 @@ def test_nothing_of_the_cluster_listens_beyond_loopback(lab_cluster):
     for p in lab_cluster.processes:
         leader = psutil.Process(p.pid)
         for proc in [leader, *leader.children(recursive=True)]:
-            connections = getattr(proc, "net_connections", proc.connections)(kind="inet")
+            connections = (getattr(proc, "net_connections", None) or proc.connections)(kind="inet")
             listening += [c.laddr for c in connections if c.status == psutil.CONN_LISTEN]
     # scheduler + its HTTP server, and per worker: nanny, worker, the worker's HTTP server
     assert len(listening) >= 2 + 2 * 3, listening
