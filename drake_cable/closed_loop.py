@@ -11,6 +11,7 @@ context, so that many runs (ILC rollouts) reuse one diagram: reset with
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -18,7 +19,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_cable.config.scenario import Scenario
-from drake_cable.errors import ScenarioError
+from drake_cable.errors import ModelError, ScenarioError
+from drake_cable.files.text import describe
+from drake_cable.model.model_library import resolve_model_path
 from drake_cable.model.robot import CableRobot, load_robot
 from drake_cable.model.statics import minimum_norm_actuation
 from drake_cable.station import Station, make_station
@@ -96,9 +99,27 @@ def initial_configuration(scenario: Scenario, robot: CableRobot) -> np.ndarray:
     q0 = np.asarray(scenario.q_initial, dtype=float)
     if q0.shape != (robot.n,) or not np.all(np.isfinite(q0)):
         raise ScenarioError(
-            f"{scenario.source or scenario.name}: q_initial: expected {robot.n} finite values for {robot.name}, got {scenario.q_initial}"
+            f"{scenario.source or scenario.name}: q_initial: expected {robot.n} finite values for {robot.name}, got {describe(scenario.q_initial)}"
+        )
+    problem = robot.geometry_problem(q0)
+    if problem is not None:
+        raise ScenarioError(
+            f"{scenario.source or scenario.name}: q_initial: the cable geometry is undefined there ({problem})"
         )
     return q0
+
+
+def _model_file(scenario: Scenario) -> Path:
+    """The model file the scenario's ``robot`` names; a name or path that finds no file is the
+    scenario's error (``FILE: robot: ...``), a fault inside the model file the model's."""
+    where = scenario.source or scenario.name
+    try:
+        path = resolve_model_path(scenario.robot_path())
+    except ModelError as exc:
+        raise ScenarioError.at(where, "robot", f"{describe(scenario.robot)}: {exc.reason}") from None
+    if not path.is_file():
+        raise ScenarioError.at(where, "robot", f"no such model file {describe(str(path))}")
+    return path
 
 
 def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory):
@@ -107,7 +128,7 @@ def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, 
     try:
         controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0)
     except ValueError as exc:
-        raise ScenarioError(f"{scenario.source or scenario.name}: controller: {exc}") from None
+        raise ScenarioError(f"{scenario.source or scenario.name}: controller.{exc}") from None
     controller.set_name("controller")
     # One tick at q0 before the run so that compiled kernels are loaded outside of the timings.
     controller.law.step(
@@ -131,7 +152,7 @@ def _estimator(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, p
             max_iterations=fb.fk_max_iterations,
         )
     except ValueError as exc:
-        raise ScenarioError(f"{scenario.source or scenario.name}: feedback: {exc}") from None
+        raise ScenarioError(f"{scenario.source or scenario.name}: feedback.{exc}") from None
     builder.AddSystem(estimator)
     estimator.set_name("estimator")
     return estimator
@@ -143,7 +164,12 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
     Hardware mode only: ``transport``, ``lcm``, ``clock`` as for
     :func:`~drake_cable.station.make_station` (the link to an emulated arm, its lock-step clock).
     """
-    robot = load_robot(scenario.robot_path())
+    scenario.check()  # settings changed in Python since loading (e.g. --duration) are checked too
+    robot = load_robot(_model_file(scenario))
+    try:  # the ILC box's size depends on the robot: a scenario is whole for its robot or refused
+        scenario.ilc.bounds(robot.n)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{scenario.source or scenario.name}: {exc}") from None
     q0 = initial_configuration(scenario, robot)
     trajectory = make_trajectory(scenario.trajectory, robot, q0)
     builder = DiagramBuilder()

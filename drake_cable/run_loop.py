@@ -26,6 +26,7 @@ from tqdm import tqdm
 
 from drake_cable.closed_loop import CableRobotDiagram
 from drake_cable.control.diagnostics import DIAGNOSTIC_FIELDS, OK, ControllerDiagnostics
+from drake_cable.errors import DrakeCableError
 from drake_cable.metrics import summarize, tracking_errors
 from drake_cable.realtime_session import HardwareSession
 from drake_cable.systems.estimator import EstimatorDiagnostics
@@ -82,8 +83,11 @@ def _advance(simulator, t: float) -> str | None:
     """Advance to t; any simulator error (not Ctrl-C) becomes the run's failure reason."""
     try:
         simulator.AdvanceTo(t)
+    except DrakeCableError as exc:  # a named failure (e.g. undefined cable geometry)
+        return f"simulation error: {exc}"
     except Exception as exc:  # noqa: BLE001 - any simulator error ends the run as a failure
-        return f"simulation error: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+        lines = str(exc).splitlines() or [""]
+        return f"simulation error: {type(exc).__name__}: {lines[0]}"
     return None
 
 

@@ -15,11 +15,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_load_typed
-
+from drake_cable.config.checks import Problems, finite, finite_list, integer, one_of, positive
+from drake_cable.config.learning import NORMALIZATIONS
 from drake_cable.config.simulation import FeedbackConfig
-from drake_cable.config.trajectory import TrajectoryConfig
+from drake_cable.config.trajectory import MAX_DURATION, TrajectoryConfig
 from drake_cable.errors import DrakeCableError, ScenarioError
+from drake_cable.files.safe_yaml import read_yaml
+from drake_cable.files.typed import load_typed
 from drake_cable.learning.ilc import run_ilc
 from drake_cable.scenario import apply_overrides, load_scenario, resolve_scenario_path
 
@@ -74,19 +76,58 @@ class StudySettings:
     quick_iterations: int = 1
     cases: list[StudyCase] = field(default_factory=list)
 
+    def problems(self) -> Problems:
+        """Every wrong value as ``(field, reason)`` pairs (the cases' scenarios are checked
+        when they are built, :func:`case_scenario`)."""
+        out: Problems = []
+        for name, reason in (
+            ("ilc_iterations", integer(self.ilc_iterations, 1, 10_000)),
+            ("quick_iterations", integer(self.quick_iterations, 1, 10_000)),
+            ("quick_duration", positive(self.quick_duration, MAX_DURATION)),
+            ("normalization", one_of(self.normalization, NORMALIZATIONS, "normalization")),
+        ):
+            if reason:
+                out.append((name, reason))
+        out += [(f"feedback.{f}", r) for f, r in self.feedback.problems()]
+        if not self.cases:
+            out.append(("cases", "the study lists no case"))
+        names = [c.name for c in self.cases]
+        if len(set(names)) != len(names) or not all(names):
+            out.append(("cases", "every case needs a unique name"))
+        for i, case in enumerate(self.cases):
+            where = f"cases[{i}]"
+            if not case.scenario:
+                out.append((f"{where}.scenario", "must name a shipped scenario or a scenario file"))
+            out += [(f"{where}.trajectory.{f}", r) for f, r in case.trajectory.problems()]
+            if case.q_initial is not None and (reason := finite_list(case.q_initial, None, -1e3, 1e3)):
+                out.append((f"{where}.q_initial", reason))
+            if case.beta is not None and (reason := finite(case.beta, 0.0, 1e12)):
+                out.append((f"{where}.beta", reason))
+            if case.max_tracking_error is not None and (reason := positive(case.max_tracking_error, 1e3)):
+                out.append((f"{where}.max_tracking_error", reason))
+        return out
+
 
 def load_study(path: str | Path) -> StudySettings:
-    """Load a study file (or a shipped study by name); raises ScenarioError naming the file."""
+    """Load a study file (or a shipped study by name); raises ScenarioError naming the file and
+    the field. Every case's scenario is found and checked here, before anything runs."""
     path = resolve_scenario_path(path)
-    try:
-        study = yaml_load_typed(schema=StudySettings, data=path.read_text())
-    except Exception as exc:  # the typed loader's errors → one ScenarioError naming the file
-        raise ScenarioError(f"{path}: {exc}") from None
-    if not study.cases:
-        raise ScenarioError(f"{path}: cases: the study lists no case")
-    names = [c.name for c in study.cases]
-    if len(set(names)) != len(names) or not all(names):
-        raise ScenarioError(f"{path}: cases: every case needs a unique name")
+    data = read_yaml(path, what="study file", error=ScenarioError.at)
+    if data is None:
+        raise ScenarioError.at(str(path), "", "the file is empty (a study lists cases)")
+    study = load_typed(data, StudySettings, str(path), error=ScenarioError.at)
+    problems = study.problems()
+    if problems:
+        raise ScenarioError.at(str(path), *problems[0])
+    for i, case in enumerate(study.cases):
+        try:
+            resolve_scenario_path(case.scenario)
+        except ScenarioError as exc:
+            raise ScenarioError.at(str(path), f"cases[{i}].scenario", str(exc)) from None
+        try:
+            case_scenario(study, case, quick=False)
+        except ScenarioError as exc:
+            raise ScenarioError.at(str(path), f"cases[{i}]", str(exc)) from None
     return study
 
 

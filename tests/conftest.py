@@ -26,3 +26,16 @@ def branching():
     import drake_cable as dc
 
     return dc.load_robot(TEST_MODELS / "branching.yaml")
+
+
+@pytest.fixture(scope="module")
+def corpus_deadline():
+    """The input fuzz corpus's one generous timeout (tests/fuzz_inputs.py): a hang stops the
+    worker with a traceback dump instead of waiting forever; no case has a time verdict."""
+    import faulthandler
+
+    from tests.fuzz_inputs import CORPUS_TIMEOUT
+
+    faulthandler.dump_traceback_later(CORPUS_TIMEOUT, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()

@@ -35,11 +35,14 @@ def test_defaults_are_valid_in_both_modes():
     [
         ("hardware: {transport: can}", "hardware.transport: must be one of lcm, serial"),
         ("hardware: {transport: serial}", "hardware.serial_port: must name the serial device"),
-        ("hardware: {watchdog_periods: 0}", "hardware.watchdog_periods: must be an integer >= 1"),
+        (
+            "hardware: {watchdog_periods: 0}",
+            "hardware.watchdog_periods: must be an integer in \\[1, 100000\\]",
+        ),
         ("hardware: {lcm: {lcm_url: ''}}", "hardware.lcm.lcm_url: must be set"),
         ("hardware: {status_channel: DRAKE_CABLE_COMMAND}", "hardware.status_channel: must differ"),
         ("hardware: {max_length_rate: -1}", "hardware.max_length_rate: must be positive"),
-        ("hardware: {realtime_rate: 0}", "hardware.realtime_rate: must be positive"),
+        ("hardware: {realtime_rate: 0}", "hardware.realtime_rate: must be in \\[0.01, 100\\]"),
         ("hardware: {receive_lead: 0}", "hardware.receive_lead: must be positive"),
         ("hardware: {send_delay: 0.0046}", "hardware.send_delay: receive_lead \\+ send_delay"),
         ("hardware: {forward_dynamics_substeps: 0}", "hardware.forward_dynamics_substeps"),

@@ -82,5 +82,5 @@ def test_caspr_doctypes_are_read_and_nothing_is_fetched():
 
 
 def test_an_unreadable_file_is_named(tmp_path):
-    with pytest.raises(ModelError, match="cannot read the file"):
+    with pytest.raises(ModelError, match="cannot read the XML model file"):
         read_xml(tmp_path / "missing.xml")

@@ -221,7 +221,7 @@ def test_operational_axes():
 def test_file_errors_name_the_file(tmp_path):
     path = tmp_path / "broken.yaml"
     path.write_text("name: [unclosed\n")
-    with pytest.raises(dc.ModelError, match="broken.yaml: not valid YAML"):
+    with pytest.raises(dc.ModelError, match="broken.yaml: name: not valid YAML at line 2"):
         load_spec(path)
     with pytest.raises(dc.ModelError, match="cannot read the model file"):
         load_spec(tmp_path / "missing.yaml")

@@ -50,7 +50,7 @@ def test_table_iii_scenarios_are_shipped():
             "robot: bmarm\ncontroller: {avoidance_form: matlab}\n",
             "controller.avoidance_form: unknown avoidance form",
         ),
-        ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "could not convert"),
+        ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "controller.rate_hz: expected a number, got 'fast'"),
     ],
 )
 def test_bad_scenarios(text, message):
@@ -63,9 +63,11 @@ def test_errors_found_at_build_time_name_the_field():
 
     with pytest.raises(dc.ScenarioError, match="q_initial: expected 4 finite values"):
         build_closed_loop(parse_scenario("robot: bmarm\nq_initial: [0, 0]\n", "bad.yaml"))
-    with pytest.raises(dc.ScenarioError, match="controller: kp"):
+    with pytest.raises(dc.ScenarioError, match="controller.kp: expected 1 or 3 finite values"):
         build_closed_loop(parse_scenario("robot: bmarm\ncontroller: {kp: [1, 2]}\n", "bad.yaml"))
-    with pytest.raises(dc.ModelError, match="no bundled robot"):
+    with pytest.raises(
+        dc.ScenarioError, match="bad: robot: 'bmarmm': no such model file and no bundled robot"
+    ):
         build_closed_loop(parse_scenario("robot: bmarmm\n", "bad.yaml"))
     with pytest.raises(dc.ScenarioError, match="trajectory"):
         build_closed_loop(parse_scenario("robot: bmarm\ntrajectory: {shape: rectangular}\n", "bad.yaml"))
@@ -101,9 +103,39 @@ def test_overrides_change_one_field_and_keep_the_rest():
         ("controler.kp=1", "override 'controler.kp=1': .*controler"),
         ("theta.beta=fast", "override 'theta.beta=fast'"),
         ("theta.alpha=-1", "theta.alpha"),
-        ("controller.kp=[1", "not YAML"),
+        ("controller.kp=[1", "not valid YAML at line 2"),
     ],
 )
 def test_bad_overrides_name_the_override(override, message):
     with pytest.raises(dc.ScenarioError, match=message):
         apply_overrides(load_scenario("bmarm_star"), [override])
+
+
+def test_docs_list_every_setting_with_its_range():
+    """docs/scenarios.md has a row for every field of a scenario file (a grouped row names the
+    section's path once, then the other fields of the group)."""
+    import typing
+
+    from drake_cable.config.scenario import Scenario
+    from drake_cable.files.typed import schema_fields
+
+    lines = (Path(__file__).parents[1] / "docs" / "scenarios.md").read_text().splitlines()
+    rows = [line for line in lines if line.startswith("| `")]
+
+    def leaves(schema, prefix=""):
+        for name, t in schema_fields(schema).items():
+            inner = next((a for a in typing.get_args(t) if a is not type(None)), t)
+            if schema_fields(inner) is not None and typing.get_origin(inner) is None:
+                yield from leaves(inner, f"{prefix}{name}.")
+            else:
+                yield prefix, name
+
+    missing = []
+    for prefix, name in leaves(Scenario):
+        first = [r.split("|")[1] for r in rows]
+        if not any(
+            f"`{prefix}{name}`" in cell or (prefix and f"`{prefix}" in cell and f"`{name}`" in cell)
+            for cell in first
+        ):
+            missing.append(prefix + name)
+    assert not missing, f"docs/scenarios.md lacks rows for {missing}"

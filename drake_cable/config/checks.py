@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from drake_cable.files.text import describe
+
 __all__ = [
     "Problems",
     "finite",
@@ -33,7 +35,7 @@ def number(value) -> bool:
 def finite(value, low: float = -math.inf, high: float = math.inf, *, strict_low: bool = False) -> str | None:
     """A finite number in [low, high] (``strict_low``: above low)."""
     if not number(value) or not math.isfinite(value):
-        return f"must be a finite number, got {value!r}"
+        return f"must be a finite number, got {describe(value)}"
     if (value <= low if strict_low else value < low) or value > high:
         lo = f"({low:g}" if strict_low else f"[{low:g}"
         return f"must be in {lo}, {high:g}], got {value:g}"
@@ -50,7 +52,7 @@ def positive(value, high: float = math.inf) -> str | None:
 def integer(value, low: int = 0, high: int = 2**63 - 1) -> str | None:
     """An integer in [low, high]."""
     if isinstance(value, bool) or not isinstance(value, int):
-        return f"must be an integer, got {value!r}"
+        return f"must be an integer, got {describe(value)}"
     if not low <= value <= high:
         return f"must be an integer in [{low}, {high}], got {value}"
     return None
@@ -60,7 +62,7 @@ def one_of(value, names: Iterable[str], what: str = "value") -> str | None:
     """One of ``names``."""
     names = tuple(names)
     if value not in names:
-        return f"unknown {what} {value!r} (known: {', '.join(names)})"
+        return f"unknown {what} {describe(value)} (known: {', '.join(names)})"
     return None
 
 
@@ -69,7 +71,7 @@ def finite_list(
 ) -> str | None:
     """A list of finite numbers in [low, high] (of ``length`` entries if given)."""
     if not isinstance(values, (list, tuple)):
-        return f"must be a list of numbers, got {values!r}"
+        return f"must be a list of numbers, got {describe(values)}"
     if length is not None and len(values) != length:
         return f"must have {length} entries, got {len(values)}"
     for i, v in enumerate(values):

@@ -11,6 +11,7 @@ operational coordinate, one weight per joint) are checked when the controller is
 from dataclasses import dataclass, field
 
 from drake_cable.config.checks import Problems, finite, finite_list, integer, one_of, positive
+from drake_cable.files.text import describe
 
 __all__ = [
     "AVOIDANCE_FORMS",
@@ -32,7 +33,7 @@ _GAIN_MAX = 1e12
 
 def _optional_limit(value, name: str, problems: Problems) -> None:
     if value is not None:
-        reason = finite(value)
+        reason = finite(value, -_GAIN_MAX, _GAIN_MAX)
         if reason:
             problems.append((name, reason + " (or null for no hard row)"))
 
@@ -206,7 +207,7 @@ class ControllerSettings:
             if reason is None and not values:
                 reason = "must have at least one entry"
             if reason is None and not low_is_zero and min(values) <= 0.0:
-                reason = f"must be positive, got {values}"
+                reason = f"must be positive, got {describe(values)}"
             if reason:
                 out.append((name, reason))
         for name in ("w_q", "w_a"):
@@ -214,7 +215,7 @@ class ControllerSettings:
             if values is not None:
                 reason = finite_list(values, None, 0.0, _GAIN_MAX)
                 if reason is None and (not values or min(values) <= 0.0):
-                    reason = f"must be positive weights, got {values}"
+                    reason = f"must be positive weights, got {describe(values)}"
                 if reason:
                     out.append((name, reason))
         for name, names in (("solver", SOLVERS), ("avoidance_form", AVOIDANCE_FORMS)):

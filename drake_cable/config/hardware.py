@@ -9,10 +9,12 @@ therefore not use ``from __future__ import annotations``); the LCM link is Drake
 Units SI: seconds, metres, newtons; rates in Hz.
 """
 
-import math
 from dataclasses import dataclass, field
 
 from pydrake.lcm import DrakeLcmParams
+
+from drake_cable.config.checks import finite, integer, positive
+from drake_cable.files.text import describe
 
 __all__ = [
     "DEFAULT_BAUDRATE",
@@ -148,12 +150,49 @@ class HardwareConfig:
         return _hardware_problems(self, period)
 
 
-def _positive(x) -> bool:
-    return isinstance(x, (int, float)) and math.isfinite(x) and x > 0
+#: Ranges of the numeric settings: (field, low, high, low excluded) [units of the field].
+_RANGES = (
+    ("connect_timeout", 0.0, 3600.0, True),
+    ("max_loop_lag", 0.0, 10.0, True),
+    ("max_length_rate", 0.0, 100.0, True),
+    ("realtime_rate", 0.01, 100.0, False),
+    ("receive_lead", 0.0, 1.0, True),
+    ("send_delay", 0.0, 1.0, True),
+    ("emulator.status_rate_hz", 0.0, 10_000.0, True),
+    ("emulator.time_step", 0.0, 1e-3, True),
+    ("emulator.winch_time_constant", 0.0, 10.0, True),
+    ("emulator.cable_stiffness", 0.0, 1e9, True),
+    ("emulator.cable_damping", 0.0, 1e9, False),
+    ("emulator.tension_limit", 0.0, 1e7, True),
+    ("emulator.length_resolution", 0.0, 1.0, False),
+    ("emulator.joint_resolution", 0.0, 1.0, False),
+    ("emulator.joint_friction", 0.0, 1e6, False),
+    ("emulator.command_timeout", 0.0, 3600.0, False),
+    ("emulator.added_delay", 0.0, 10.0, False),
+    ("emulator.stop_after", 0.0, 86_400.0, False),
+    ("emulator.drop_probability", 0.0, 1.0, False),
+    ("emulator.corrupt_probability", 0.0, 1.0, False),
+)
+#: Integer settings: (field, low, high).
+_INTEGERS = (
+    ("baudrate", 1, 100_000_000),
+    ("watchdog_periods", 1, 100_000),
+    ("forward_dynamics_substeps", 1, 100),
+    ("emulator.seed", 0, 2**32 - 1),
+)
+_HINTS = {
+    "receive_lead": " (0 would delay every measurement by a tick)",
+    "realtime_rate": " (1.0 = wall clock)",
+    "emulator.command_timeout": " (0: off)",
+    "emulator.stop_after": " (0: never)",
+}
 
 
-def _non_negative(x) -> bool:
-    return isinstance(x, (int, float)) and math.isfinite(x) and x >= 0
+def _value(hw, name: str):
+    obj = hw
+    for part in name.split("."):
+        obj = getattr(obj, part)
+    return obj
 
 
 def _hardware_problems(hw: "HardwareConfig", period: float | None = None) -> list[tuple[str, str]]:
@@ -167,36 +206,28 @@ def _hardware_problems(hw: "HardwareConfig", period: float | None = None) -> lis
         problems.append((name, reason))
 
     if hw.transport not in TRANSPORTS:
-        bad("transport", f"must be one of {', '.join(TRANSPORTS)}, got {hw.transport!r}")
+        bad("transport", f"must be one of {', '.join(TRANSPORTS)}, got {describe(hw.transport)}")
     if hw.transport == "lcm" and not hw.lcm.lcm_url:
         bad("lcm.lcm_url", "must be set for transport lcm (an empty URL would mean LCM's default network)")
     if not hw.command_channel or not hw.status_channel:
         bad("command_channel", "the LCM channel names must be non-empty")
     elif hw.command_channel == hw.status_channel:
-        bad("status_channel", f"must differ from command_channel ({hw.command_channel!r})")
-    if not (isinstance(hw.baudrate, int) and hw.baudrate > 0):
-        bad("baudrate", f"must be a positive integer, got {hw.baudrate}")
-    if not (isinstance(hw.watchdog_periods, int) and hw.watchdog_periods >= 1):
-        bad("watchdog_periods", f"must be an integer >= 1, got {hw.watchdog_periods}")
-    if not _positive(hw.max_loop_lag):
-        bad("max_loop_lag", f"must be positive [s], got {hw.max_loop_lag}")
-    if not _positive(hw.connect_timeout):
-        bad("connect_timeout", f"must be positive [s], got {hw.connect_timeout}")
-    if not _positive(hw.max_length_rate):
-        bad("max_length_rate", f"must be positive [m/s], got {hw.max_length_rate}")
-    if not _positive(hw.realtime_rate):
-        bad("realtime_rate", f"must be positive (1.0 = wall clock), got {hw.realtime_rate}")
-    if not _positive(hw.receive_lead):
-        bad(
-            "receive_lead",
-            f"must be positive [s] (0 would delay every measurement by a tick), got {hw.receive_lead}",
+        bad("status_channel", f"must differ from command_channel ({describe(hw.command_channel)})")
+    for name, low, high in _INTEGERS:
+        reason = integer(_value(hw, name), low, high)
+        if reason:
+            bad(name, reason)
+    for name, low, high, strict in _RANGES:
+        value = _value(hw, name)
+        reason = (
+            positive(value, high) if strict and low == 0.0 else finite(value, low, high, strict_low=strict)
         )
-    if not _positive(hw.send_delay):
-        bad("send_delay", f"must be positive [s] (the send follows the control tick), got {hw.send_delay}")
+        if reason:
+            bad(name, reason + _HINTS.get(name, ""))
     if (
         period is not None
-        and _positive(hw.receive_lead)
-        and _positive(hw.send_delay)
+        and not finite(hw.receive_lead, 0.0, 1.0, strict_low=True)
+        and not finite(hw.send_delay, 0.0, 1.0, strict_low=True)
         and hw.receive_lead + hw.send_delay >= period
     ):
         bad(
@@ -204,31 +235,4 @@ def _hardware_problems(hw: "HardwareConfig", period: float | None = None) -> lis
             f"receive_lead + send_delay = {hw.receive_lead + hw.send_delay:g} s must be shorter than "
             f"the control period {period:g} s",
         )
-    if not (isinstance(hw.forward_dynamics_substeps, int) and 1 <= hw.forward_dynamics_substeps <= 100):
-        bad(
-            "forward_dynamics_substeps", f"must be an integer in [1, 100], got {hw.forward_dynamics_substeps}"
-        )
-    e = hw.emulator
-    if not (_positive(e.status_rate_hz) and e.status_rate_hz <= 10_000):
-        bad("emulator.status_rate_hz", f"must be in (0, 10000] Hz, got {e.status_rate_hz}")
-    if not (_positive(e.time_step) and e.time_step <= 1e-3):
-        bad("emulator.time_step", f"must be in (0, 1e-3] s, got {e.time_step}")
-    if not _positive(e.winch_time_constant):
-        bad("emulator.winch_time_constant", f"must be positive [s], got {e.winch_time_constant}")
-    if not _positive(e.cable_stiffness):
-        bad("emulator.cable_stiffness", f"must be positive [N/m], got {e.cable_stiffness}")
-    for name in ("cable_damping", "length_resolution", "joint_resolution", "joint_friction"):
-        if not _non_negative(getattr(e, name)):
-            bad(f"emulator.{name}", f"must be >= 0, got {getattr(e, name)}")
-    if not _positive(e.tension_limit):
-        bad("emulator.tension_limit", f"must be positive [N], got {e.tension_limit}")
-    for name in ("command_timeout", "added_delay", "stop_after"):
-        if not _non_negative(getattr(e, name)):
-            bad(f"emulator.{name}", f"must be >= 0 [s] (0: off), got {getattr(e, name)}")
-    for name in ("drop_probability", "corrupt_probability"):
-        value = getattr(e, name)
-        if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
-            bad(f"emulator.{name}", f"must be in [0, 1], got {value}")
-    if not (isinstance(e.seed, int) and e.seed >= 0):
-        bad("emulator.seed", f"must be a non-negative integer, got {e.seed}")
     return problems

@@ -20,12 +20,17 @@ from drake_cable.config.learning import ILCSettings
 from drake_cable.config.simulation import FeedbackConfig, SimulationConfig
 from drake_cable.config.trajectory import MAX_DURATION, TrajectoryConfig
 from drake_cable.errors import ScenarioError
+from drake_cable.files.text import describe
 
 __all__ = ["MAX_TICKS", "MODES", "Scenario", "ThetaConfig", "theta_vector"]
 
 MODES = ("simulation", "hardware")
 #: Largest number of control ticks of one run (e.g. 14 h at 200 Hz).
 MAX_TICKS = 10_000_000
+#: Largest |q| of an initial configuration [rad or m] (the model format's bound).
+COORDINATE_MAX = 1e3
+#: Longest scenario name (it labels outputs) [characters].
+NAME_MAX = 200
 
 
 def theta_vector(d, alpha: float, beta: float) -> np.ndarray:
@@ -92,17 +97,24 @@ class Scenario:
         Sizes that depend on the robot (θ's d, q_initial, gains per coordinate) are checked when
         the robot is known."""
         out: Problems = []
+        if not isinstance(self.name, str) or len(self.name) > NAME_MAX or not self.name.isprintable():
+            out.append(
+                (
+                    "name",
+                    f"must be at most {NAME_MAX} printable characters (no line breaks), got {describe(self.name)}",
+                )
+            )
         reason = one_of(self.mode, MODES, "mode")
         if reason:
             out.append(("mode", reason))
         if not isinstance(self.robot, str) or not self.robot:
-            out.append(("robot", f"must name a bundled robot or a model file, got {self.robot!r}"))
+            out.append(("robot", f"must name a bundled robot or a model file, got {describe(self.robot)}"))
         if self.duration is not None:
             reason = positive(self.duration, MAX_DURATION)
             if reason:
                 out.append(("duration", reason))
         if self.q_initial is not None:
-            reason = finite_list(self.q_initial, None, -1e6, 1e6)
+            reason = finite_list(self.q_initial, None, -COORDINATE_MAX, COORDINATE_MAX)
             if reason:
                 out.append(("q_initial", reason))
         for section in ("trajectory", "controller", "theta", "simulation", "feedback", "ilc"):
@@ -148,7 +160,7 @@ class Scenario:
         d = np.zeros(n) if self.theta.d is None else np.asarray(self.theta.d, dtype=float)
         if d.shape != (n,) or not np.all(np.isfinite(d)):
             raise ScenarioError(
-                f"{self.source or self.name}: theta.d: expected {n} finite values (one per joint), got {self.theta.d}"
+                f"{self.source or self.name}: theta.d: expected {n} finite values (one per joint), got {describe(self.theta.d)}"
             )
         return theta_vector(d, self.theta.alpha, self.theta.beta)
 

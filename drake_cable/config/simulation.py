@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_cable.config.checks import Problems, finite, integer, one_of, positive
+from drake_cable.files.text import describe
 
 __all__ = ["FEEDBACK_MODES", "FORCE_MODES", "INTEGRATION_SCHEMES", "FeedbackConfig", "SimulationConfig"]
 
@@ -42,7 +43,9 @@ class SimulationConfig:
         plant_time_step: 0 for a continuous plant integrated by ``simulator`` (fixed steps of
             ``simulator.max_step_size``); > 0 for a discrete plant with that step. Both ≤ 1 ms.
         simulator: Drake's integrator settings (``integration_scheme``, ``max_step_size``; the
-            others are Drake's and keep their meaning).
+            others are Drake's and keep their meaning: ``accuracy`` in (0, 1] (unused with fixed
+            steps), ``start_time`` 0, ``target_realtime_rate`` 0 (as fast as possible) or in
+            [0.1, 100]).
         force_mode: how the cable system applies tensions (``generalized``, the default, or
             ``spatial``; see :class:`~drake_cable.systems.cable_actuation.CableActuation`).
         max_tracking_error: the run fails when ‖e‖ (position part) exceeds this [m].
@@ -67,6 +70,18 @@ class SimulationConfig:
             out.append(("simulator.max_step_size", f"{reason} (5 ms steps diverge)"))
         if sim.use_error_control:
             out.append(("simulator.use_error_control", "must be false (fixed steps; see docs/choices.md)"))
+        reason = positive(sim.accuracy, 1.0)
+        if reason:
+            out.append(("simulator.accuracy", reason))
+        if sim.start_time != 0.0:
+            out.append(
+                ("simulator.start_time", f"must be 0 (a run starts at t = 0), got {describe(sim.start_time)}")
+            )
+        rate = sim.target_realtime_rate
+        if rate != 0.0:
+            reason = finite(rate, 0.1, 100.0)
+            if reason:
+                out.append(("simulator.target_realtime_rate", f"{reason} (0: as fast as possible)"))
         reason = one_of(self.force_mode, FORCE_MODES, "force mode")
         if reason:
             out.append(("force_mode", reason))

@@ -14,6 +14,7 @@ from pydrake.common.containers import namedview
 __all__ = [
     "DIAGNOSTIC_FIELDS",
     "FAILED",
+    "GEOMETRY",
     "INFEASIBLE",
     "NONFINITE",
     "OK",
@@ -24,12 +25,18 @@ __all__ = [
 ]
 
 #: Status codes of a tick.
-OK, INFEASIBLE, FAILED, NONFINITE = 0, 1, 2, 3
-STATUS_NAMES = {OK: "ok", INFEASIBLE: "infeasible", FAILED: "solver failure", NONFINITE: "non-finite input"}
+OK, INFEASIBLE, FAILED, NONFINITE, GEOMETRY = 0, 1, 2, 3, 4
+STATUS_NAMES = {
+    OK: "ok",
+    INFEASIBLE: "infeasible",
+    FAILED: "solver failure",
+    NONFINITE: "non-finite input",
+    GEOMETRY: "undefined cable geometry",
+}
 
 #: Names of the entries of the diagnostics vector, in order.
 DIAGNOSTIC_FIELDS = (
-    "status",  # 0 ok, 1 infeasible QP, 2 solver failure, 3 non-finite input
+    "status",  # 0 ok, 1 infeasible QP, 2 solver failure, 3 non-finite input, 4 undefined cable geometry
     "solver_flag",  # the backend's raw exit flag
     "solve_time",  # s, QP solve alone (wall clock)
     "tick_time",  # s, the whole tick (wall clock)

@@ -40,11 +40,16 @@ class InterferenceAvoidance:
         self.settings = settings
         self.period = period
         names = robot.link_segment_bodies
-        for body in settings.cable_bodies + [b for pair in settings.body_pairs for b in pair]:
-            if body not in names:
-                raise ValueError(
-                    f"interference: body {body!r} has no segment in the model (bodies with segments: {', '.join(names)})"
-                )
+        for where, bodies in (
+            ("cable_bodies", settings.cable_bodies),
+            ("body_pairs", [b for pair in settings.body_pairs for b in pair]),
+        ):
+            for body in bodies:
+                if body not in names:
+                    raise ValueError(
+                        f"interference.{where}: body {body!r} has no segment in the model (bodies with "
+                        f"segments: {', '.join(names)})"
+                    )
         for pair in settings.body_pairs:
             if len(pair) != 2:
                 raise ValueError(f"interference.body_pairs: expected [body_a, body_b], got {pair}")

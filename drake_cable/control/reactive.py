@@ -20,7 +20,7 @@ import numpy as np
 
 from drake_cable.config.controller import ControllerSettings
 from drake_cable.control.avoidance import combine
-from drake_cable.control.diagnostics import FAILED, NONFINITE, OK, STATUS_NAMES, new_diagnostics
+from drake_cable.control.diagnostics import FAILED, GEOMETRY, NONFINITE, OK, STATUS_NAMES, new_diagnostics
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
@@ -98,6 +98,8 @@ class ReactiveLaw:
         self.qp = ReactiveQP(robot.n, na, len(self.avoidances))
         self.backend = make_backend(settings.solver)
         self.n_theta = robot.n + 2
+        #: why the last tick with status GEOMETRY failed (the cable and its attachments)
+        self.last_failure = ""
 
     def step(self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray) -> StepResult:
         """Solve one tick. Returns a NaN actuation with a non-OK status on failure."""
@@ -112,6 +114,9 @@ class ReactiveLaw:
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
         terms = robot.tick_terms(q, v, link_segments=self._needs_links)
+        if not (np.all(np.isfinite(terms.L)) and np.all(np.isfinite(terms.lengths))):
+            self.last_failure = robot.geometry_problem(q) or "non-finite cable lengths or Jacobian"
+            return self._failed(GEOMETRY, self.last_failure, diag, t0, nz, [])
         b, e = commanded_acceleration(terms, reference, self.kp, self.kd, self.orientation)
         ep = e[self._position_rows]
         diag.tracking_error = float(np.sqrt(ep @ ep))
@@ -161,6 +166,8 @@ class ReactiveLaw:
         """A failure's reason from its status code and the solver's exit flag."""
         if status == NONFINITE:
             return "non-finite state or reference"
+        if status == GEOMETRY:
+            return f"undefined cable geometry: {self.last_failure}"
         return (
             f"{STATUS_NAMES.get(int(status), 'unknown status')} ({self.backend.name} exit flag {int(flag)})"
         )

@@ -75,6 +75,9 @@ def cable_jacobian_derivative(
         a, b, c = seg_start[s], seg_end[s], seg_cable[s]
         d0, d1, d2 = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1], points[b, 2] - points[a, 2]
         length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if not length > 0.0:  # undefined geometry: NaN for the cable, never a ZeroDivisionError
+            D[:, c, :] = np.nan
+            continue
         u0, u1, u2 = d0 / length, d1 / length, d2 / length
         for k in range(n):
             ua[k, 0] = u1 * axes[k, 2] - u2 * axes[k, 1]

@@ -48,7 +48,9 @@ def cable_geometry(
 ):
     """(P (N, 3) world points (slots: the leaving point A), u (S, 3) segment unit vectors, (S,)
     segment lengths, (m,) cable lengths [m]) from the group poses X (G, 3, 4) and the routing
-    (``CableTables.geometry_arguments``)."""
+    (``CableTables.geometry_arguments``). Where the geometry is undefined (a segment of zero
+    length: its u; a pulley's next point on its axis or inside it: its point and length) the
+    values are NaN (see :func:`drake_cable.model.model_checks.geometry_problem`)."""
     N = point_group.shape[0]
     P = np.empty((N, 3))
     for i in range(N):
@@ -77,7 +79,10 @@ def cable_geometry(
         d0, d1, d2 = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1], P[b, 2] - P[a, 2]
         ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         seg_len[j] = ln
-        u[j, 0], u[j, 1], u[j, 2] = d0 / ln, d1 / ln, d2 / ln
+        if ln > 0.0:
+            u[j, 0], u[j, 1], u[j, 2] = d0 / ln, d1 / ln, d2 / ln
+        else:  # a segment of zero length has no direction: NaN, never a ZeroDivisionError
+            u[j, 0] = u[j, 1] = u[j, 2] = math.nan
         lengths[seg_cable[j]] += ln
     return P, u, seg_len, lengths
 

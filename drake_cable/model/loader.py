@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from drake_cable.errors import ModelError
+from drake_cable.files.safe_yaml import load_yaml, read_yaml
 from drake_cable.model.fixed_bodies import merge_fixed_bodies, resolve_frame
 from drake_cable.model.joint_types import coordinate_labels
 from drake_cable.model.model_fields import Reader, read_body, read_cable, read_operational_space
@@ -36,6 +36,10 @@ from drake_cable.model.schema import (
 TOP_FIELDS = ("name", "description", "bodies", "multibody", "cables", "operational_space")
 #: Consecutive attachments closer than this [m] coincide (a zero-length segment).
 COINCIDENCE_TOLERANCE = 1e-12
+#: Most bodies and cables of one model (and MAX_ROUTE attachments per route, model_fields) (far above any real robot;
+#: they bound the work of building a model from a file of at most 1 MiB).
+MAX_BODIES = 1000
+MAX_CABLES = 1000
 
 
 def _check_tree(file: str, bodies: list[BodySpec], paths: list[str]) -> None:
@@ -150,8 +154,14 @@ def parse_spec(data: Any, source: str = "<string>") -> RobotSpec:
     ``source`` names the file in errors; relative ``multibody.file`` paths are relative to its
     folder (to the working directory for ``"<string>"``).
     """
+    if data is None:
+        raise ModelError(
+            source,
+            "",
+            "the model file is empty (expected a mapping: name, bodies, cables, operational_space)",
+        )
     r = Reader(source, "", data, TOP_FIELDS)
-    name = r.string("name")
+    name = r.name()
     description = r.get("description", "")
     if not isinstance(description, str):
         r.fail("description", "expected a string")
@@ -162,6 +172,8 @@ def parse_spec(data: Any, source: str = "<string>") -> RobotSpec:
         bodies, paths, frames = read_multibody(source, "multibody", r.get("multibody"))
     else:
         items = r.sequence("bodies", min_length=1)
+        if len(items) > MAX_BODIES:
+            r.fail("bodies", f"{len(items)} bodies is more than the {MAX_BODIES} a model may have")
         paths = [f"bodies[{i}]" for i in range(len(items))]
         bodies = [read_body(source, path, item) for path, item in zip(paths, items)]
     _check_tree(source, bodies, paths)
@@ -170,6 +182,8 @@ def parse_spec(data: Any, source: str = "<string>") -> RobotSpec:
         r.fail("multibody" if r.has("multibody") else "bodies", "every body is fixed: the robot cannot move")
     body_names = {b.name: i for i, b in enumerate(bodies)}
     items = r.sequence("cables") if r.has("cables") else []
+    if len(items) > MAX_CABLES:
+        r.fail("cables", f"{len(items)} cables is more than the {MAX_CABLES} a model may have")
     cables = []
     cable_names: dict[str, int] = {}
     for i, item in enumerate(items):
@@ -207,19 +221,12 @@ def parse_spec(data: Any, source: str = "<string>") -> RobotSpec:
 
 
 def load_spec(path: str | Path) -> RobotSpec:
-    """Read and validate a model file. Raises :class:`ModelError` on any problem."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ModelError(str(path), "", f"cannot read the model file ({exc.strerror})") from None
-    return parse_spec_text(text, str(path))
+    """Read and validate a model file (at most 1 MiB of UTF-8 YAML, read under the limits of
+    :mod:`drake_cable.files.safe_yaml`). Raises :class:`ModelError` on any problem."""
+    return parse_spec(read_yaml(path, what="model file", error=ModelError), str(Path(path)))
 
 
 def parse_spec_text(text: str, source: str = "<string>") -> RobotSpec:
-    """Parse and validate model-file YAML text."""
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ModelError(source, "", f"not valid YAML: {exc}") from None
-    return parse_spec(data, source)
+    """Parse (under the limits of :mod:`drake_cable.files.safe_yaml`) and validate model-file
+    YAML text."""
+    return parse_spec(load_yaml(text, source, error=ModelError), source)

@@ -47,22 +47,24 @@ def _route_index(tables: CableTables, point: int) -> int:
     return int(point - np.flatnonzero(tables.point_cable == cable)[0])
 
 
-def check_cable_geometry(spec: RobotSpec, tables: CableTables, group_poses: np.ndarray) -> None:
-    """Cable geometry at q_initial (``group_poses`` of the tables' groups there) must be defined."""
+def geometry_problem(
+    spec: RobotSpec, tables: CableTables, group_poses: np.ndarray, at: str = "q_initial"
+) -> tuple[str, str] | None:
+    """(field, reason) of the first cable whose geometry is undefined with the tables' groups at
+    ``group_poses``, or None; ``at`` names the configuration in the reason."""
     fixed = tables.point_fixed
     for k, slot in enumerate(tables.pulley_slot):
         nxt = tables.pulley_next[k]
         g = tables.point_group[nxt]
         B = group_poses[g, :, :3] @ tables.point_local[nxt] + group_poses[g, :, 3]
         r_perp, outside = pulley_clearance(fixed[slot], tables.pulley_axis[k], tables.pulley_radius[k], B)
-        if r_perp <= GEOMETRY_TOLERANCE or outside <= GEOMETRY_TOLERANCE:
+        if not (r_perp > GEOMETRY_TOLERANCE and outside > GEOMETRY_TOLERANCE):
             c = tables.pulley_cable[k]
-            where = "on the pulley's swivel axis" if r_perp <= GEOMETRY_TOLERANCE else "inside the pulley"
-            raise ModelError(
-                spec.source,
+            where = "on the pulley's swivel axis" if not r_perp > GEOMETRY_TOLERANCE else "inside the pulley"
+            return (
                 f"cables[{c}].route[1]",
                 f"cable {spec.cables[c].name!r}: the body point after the swivel pulley (route[0]) lies "
-                f"{where} at q_initial (at {np.round(B, 6).tolist()}): the cable geometry is undefined",
+                f"{where} at {at} (at {np.round(B, 6).tolist()}): the cable geometry is undefined",
             )
     points = np.array(tables.point_fixed)
     for i, g in enumerate(tables.point_group):
@@ -73,9 +75,16 @@ def check_cable_geometry(spec: RobotSpec, tables: CableTables, group_poses: np.n
             continue
         if not np.linalg.norm(points[b] - points[a]) > GEOMETRY_TOLERANCE:
             i, j = _route_index(tables, a), _route_index(tables, b)
-            raise ModelError(
-                spec.source,
+            return (
                 f"cables[{c}].route[{j}]",
-                f"cable {spec.cables[c].name!r}: route[{i}] and route[{j}] coincide at q_initial "
+                f"cable {spec.cables[c].name!r}: route[{i}] and route[{j}] coincide at {at} "
                 f"(at {np.round(points[b], 6).tolist()}): a zero-length segment",
             )
+    return None
+
+
+def check_cable_geometry(spec: RobotSpec, tables: CableTables, group_poses: np.ndarray) -> None:
+    """Cable geometry at q_initial (``group_poses`` of the tables' groups there) must be defined."""
+    problem = geometry_problem(spec, tables, group_poses)
+    if problem is not None:
+        raise ModelError(spec.source, *problem)

@@ -1,18 +1,21 @@
 """Reading the fields of a model file: typed access with `FILE: FIELD: what is wrong` errors,
 and the readers of joints, bodies, cables and the operational space.
 
-Each reader checks its own field; what needs the whole model (names, the tree, fixed bodies,
-frames) is checked by :mod:`drake_cable.model.loader`. Nothing here touches Drake.
+Each reader checks its own field, values against the physical ranges below (documented in
+``models/README.md``); what needs the whole model (names, the tree, fixed bodies, frames) is
+checked by :mod:`drake_cable.model.loader`. Nothing here touches Drake.
 """
 
 from __future__ import annotations
 
 import math
+import unicodedata
 from typing import Any
 
 import numpy as np
 
 from drake_cable.errors import ModelError
+from drake_cable.files.text import describe
 from drake_cable.model.inertia import inertia_problem
 from drake_cable.model.joint_types import AXIS_TYPES, FIXED, JOINT_TYPES, dofs, refusal
 from drake_cable.model.schema import (
@@ -30,6 +33,26 @@ from drake_cable.rotations import rpy_to_rotation
 
 #: Largest |RᵀR − I| entry accepted for a given rotation matrix (it is then re-orthonormalised).
 ROTATION_TOLERANCE = 1e-9
+#: Physical ranges of the model's numbers (each finite, |value| within the bound): positions,
+#: offsets and lengths [m] (CASPR's library: at most 300 m) …
+LENGTH_MAX = 1e3
+#: … masses [kg] (CASPR: at most 3e4 kg) …
+MASS_MAX = 1e6
+#: … inertia entries [kg·m²] (CASPR: at most 1e4) …
+INERTIA_MAX = 1e9
+#: … joint coordinates, their finite limits and fixed-frame angles [rad or m] …
+COORDINATE_MAX = 1e3
+#: … finite tension and effort bounds [N or N·m] (CASPR writes 1e10 for "unbounded"; .inf is
+#: the unbounded value here) …
+FORCE_MAX = 1e12
+#: … swivel pulley radii [m] …
+RADIUS_MAX = 10.0
+#: … and entries of a direction (joint axis, pulley axis; normalised after reading).
+DIRECTION_MAX = 1e6
+#: Longest name (a body, a cable, the model) [characters].
+NAME_MAX = 200
+#: Most attachments of one cable route.
+MAX_ROUTE = 100
 
 JOINT_FIELDS = (
     "type",
@@ -80,29 +103,50 @@ class Reader:
     def string(self, key: str, default: Any = ...) -> str:
         value = self.get(key, default)
         if not isinstance(value, str) or not value:
-            self.fail(key, f"expected a non-empty string, got {value!r}")
+            self.fail(key, f"expected a non-empty string, got {describe(value)}")
         return value
 
-    def number(self, key: str, default: Any = ..., *, allow_inf: bool = False) -> float:
-        return as_number(self.get(key, default), self, key, allow_inf)
+    def name(self, key: str = "name") -> str:
+        """A name: a non-empty string of at most NAME_MAX printable characters."""
+        value = self.string(key)
+        if len(value) > NAME_MAX:
+            self.fail(key, f"a name of {len(value)} characters is longer than {NAME_MAX}")
+        if any(unicodedata.category(c) in ("Cc", "Cf", "Zl", "Zp") for c in value):
+            self.fail(
+                key, f"a name must not contain control characters or line breaks, got {describe(value)}"
+            )
+        return value
+
+    def number(self, key: str, default: Any = ..., *, limit: float = math.inf, low: float | None = None,
+               unit: str = "", allow_inf: str = "") -> float:  # fmt: skip
+        """A number within [low, limit] (low = −limit unless given); ``allow_inf`` "+", "-" or
+        "+-": which infinities mean "unbounded"."""
+        return as_number(
+            self.get(key, default), self, key, (-limit if low is None else low, limit, unit, allow_inf)
+        )
 
     def boolean(self, key: str, default: bool) -> bool:
         value = self.get(key, default)
         if not isinstance(value, bool):
-            self.fail(key, f"expected true or false, got {value!r}")
+            self.fail(key, f"expected true or false, got {describe(value)}")
         return value
 
-    def vector(self, key: str, length: int, default: Any = ..., *, allow_inf: bool = False) -> np.ndarray:
+    def vector(self, key: str, length: int, default: Any = ..., *, limit: float = math.inf,
+               low: float | None = None, unit: str = "", allow_inf: str = "") -> np.ndarray:  # fmt: skip
+        """``length`` numbers, each as :meth:`number` (a bare number for length 1)."""
         value = self.get(key, default)
         if isinstance(value, np.ndarray):
-            return value
+            value = value.tolist()
         if isinstance(value, (int, float)) and not isinstance(value, bool) and length == 1:
             value = [value]
         if not isinstance(value, (list, tuple)):
-            self.fail(key, f"expected a list of {length} numbers, got {value!r}")
+            self.fail(key, f"expected a list of {length} numbers, got {describe(value)}")
         if len(value) != length:
             self.fail(key, f"expected {length} numbers, got {len(value)}")
-        return np.array([as_number(v, self, key, allow_inf) for v in value], dtype=float).reshape(length)
+        bounds = (-limit if low is None else low, limit, unit, allow_inf)
+        return np.array(
+            [as_number(v, self, key, bounds, i) for i, v in enumerate(value)], dtype=float
+        ).reshape(length)
 
     def sequence(self, key: str, *, min_length: int = 0) -> list:
         value = self.get(key)
@@ -113,13 +157,38 @@ class Reader:
         return value
 
 
-def as_number(value: Any, reader: Reader, key: str, allow_inf: bool) -> float:
+def as_number(value: Any, reader: Reader, key: str, bounds: tuple = (-math.inf, math.inf, "", ""),
+              entry: int | None = None) -> float:  # fmt: skip
+    """``value`` as a float within ``bounds`` = (low, high, unit, allowed infinities "+"/"-")."""
+    low, high, unit, allow_inf = bounds
+    what = f"entry {entry} " if entry is not None else ""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        reader.fail(key, f"expected a number, got {value!r}")
-    value = float(value)
-    if math.isnan(value) or (math.isinf(value) and not allow_inf):
-        reader.fail(key, f"expected a finite number, got {value}")
+        reader.fail(key, f"{what}expected a number, got {describe(value)}")
+    try:
+        value = float(value)
+    except OverflowError:
+        reader.fail(key, f"{what}the number {describe(value)} is beyond the range of a double")
+    if math.isinf(value) and ("+" if value > 0 else "-") in allow_inf:
+        return value
+    if not math.isfinite(value):
+        unbounded = {"+": " (only +inf, for no upper bound)", "-": " (only -inf, for no lower bound)"}.get(
+            allow_inf, ""
+        )
+        reader.fail(key, f"{what}expected a finite number, got {value}{unbounded}")
+    if not low <= value <= high:
+        u = f" {unit}" if unit else ""
+        hint = " (write .inf for no bound)" if allow_inf else ""
+        reader.fail(key, f"{what}must be in [{low:g}, {high:g}]{u}, got {value:g}{hint}")
     return value
+
+
+def _direction(reader: Reader, key: str, what: str) -> np.ndarray:
+    """A non-zero direction (normalised)."""
+    axis = reader.vector(key, 3, limit=DIRECTION_MAX)
+    norm = float(np.linalg.norm(axis))
+    if not norm > 1e-12:
+        reader.fail(key, f"{what} must be non-zero, got {axis.tolist()}")
+    return axis / norm
 
 
 def read_rotation(reader: Reader, key: str) -> np.ndarray:
@@ -130,14 +199,14 @@ def read_rotation(reader: Reader, key: str) -> np.ndarray:
     if r.has("rpy") == r.has("matrix"):
         r.fail("", "give exactly one of rpy: [roll, pitch, yaw] or matrix: [[...], [...], [...]]")
     if r.has("rpy"):
-        return rpy_to_rotation(r.vector("rpy", 3))
+        return rpy_to_rotation(r.vector("rpy", 3, limit=COORDINATE_MAX, unit="rad"))
     rows = r.get("matrix")
     if not isinstance(rows, list) or len(rows) != 3:
         r.fail("matrix", "expected 3 rows of 3 numbers")
     rr = Reader(
         r.file, r.where("matrix"), {f"row{i}": row for i, row in enumerate(rows)}, ("row0", "row1", "row2")
     )
-    R = np.vstack([rr.vector(f"row{i}", 3) for i in range(3)])
+    R = np.vstack([rr.vector(f"row{i}", 3, limit=2.0) for i in range(3)])
     error = float(np.max(np.abs(R.T @ R - np.eye(3))))
     if error > ROTATION_TOLERANCE or np.linalg.det(R) <= 0.0:
         r.fail(
@@ -162,20 +231,16 @@ def read_joint(file: str, path: str, data: Any, *, default_parent: str | None = 
         r.fail("type", f"unknown joint type {jtype!r} (known: {', '.join(JOINT_TYPES)}, {FIXED})")
     n = dofs(jtype)
     parent = r.string("parent") if default_parent is None or r.has("parent") else default_parent
-    location = r.vector("location", 3, [0.0, 0.0, 0.0])
+    location = r.vector("location", 3, [0.0, 0.0, 0.0], limit=LENGTH_MAX, unit="m")
     rotation = read_rotation(r, "rotation") if r.has("rotation") else np.eye(3)
     axis = None
     if jtype in AXIS_TYPES:
-        axis = r.vector("axis", 3)
-        norm = float(np.linalg.norm(axis))
-        if not norm > 1e-12:
-            r.fail("axis", f"the joint axis must be non-zero, got {axis.tolist()}")
-        axis = axis / norm
+        axis = _direction(r, "axis", "the joint axis")
     elif r.has("axis"):
         r.fail("axis", f"only {' and '.join(AXIS_TYPES)} joints take an axis ({jtype} has fixed axes)")
-    q_initial = r.vector("q_initial", n, [0.0] * n)
-    q_min = r.vector("q_min", n, [-math.inf] * n, allow_inf=True)
-    q_max = r.vector("q_max", n, [math.inf] * n, allow_inf=True)
+    q_initial = r.vector("q_initial", n, [0.0] * n, limit=COORDINATE_MAX, unit="(rad or m)")
+    q_min = r.vector("q_min", n, [-math.inf] * n, limit=COORDINATE_MAX, unit="(rad or m)", allow_inf="-")
+    q_max = r.vector("q_max", n, [math.inf] * n, limit=COORDINATE_MAX, unit="(rad or m)", allow_inf="+")
     if np.any(q_min > q_max):
         r.fail("q_min", f"q_min {q_min.tolist()} exceeds q_max {q_max.tolist()}")
     actuated = r.boolean("actuated", False)
@@ -183,8 +248,8 @@ def read_joint(file: str, path: str, data: Any, *, default_parent: str | None = 
         r.fail("actuated", "a fixed joint has no coordinate to actuate")
     if not actuated and (r.has("effort_min") or r.has("effort_max")):
         r.fail("effort_min" if r.has("effort_min") else "effort_max", "set only on actuated joints")
-    effort_min = r.vector("effort_min", n, [-math.inf] * n, allow_inf=True)
-    effort_max = r.vector("effort_max", n, [math.inf] * n, allow_inf=True)
+    effort_min = r.vector("effort_min", n, [-math.inf] * n, limit=FORCE_MAX, unit="(N or N·m)", allow_inf="-")
+    effort_max = r.vector("effort_max", n, [math.inf] * n, limit=FORCE_MAX, unit="(N or N·m)", allow_inf="+")
     if np.any(effort_min > effort_max):
         r.fail("effort_min", f"effort_min {effort_min.tolist()} exceeds effort_max")
     return JointSpec(
@@ -196,10 +261,10 @@ def read_inertia(body: Reader) -> np.ndarray:
     value = body.get("inertia")
     if isinstance(value, dict):
         r = Reader(body.file, body.where("inertia"), value, ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"))
-        ixx, iyy, izz = r.number("ixx"), r.number("iyy"), r.number("izz")
-        ixy, ixz, iyz = r.number("ixy", 0.0), r.number("ixz", 0.0), r.number("iyz", 0.0)
+        ixx, iyy, izz = (r.number(k, limit=INERTIA_MAX, unit="kg·m²") for k in ("ixx", "iyy", "izz"))
+        ixy, ixz, iyz = (r.number(k, 0.0, limit=INERTIA_MAX, unit="kg·m²") for k in ("ixy", "ixz", "iyz"))
     else:
-        ixx, iyy, izz, ixy, ixz, iyz = body.vector("inertia", 6)
+        ixx, iyy, izz, ixy, ixz, iyz = body.vector("inertia", 6, limit=INERTIA_MAX, unit="kg·m²")
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
 
@@ -208,18 +273,20 @@ def read_segment(reader: Reader, key: str) -> np.ndarray:
     if not isinstance(seg, list) or len(seg) != 2:
         reader.fail(key, "expected two points [[x, y, z], [x, y, z]]")
     sr = Reader(reader.file, reader.where(key), {"start": seg[0], "end": seg[1]}, ("start", "end"))
-    return np.vstack([sr.vector("start", 3), sr.vector("end", 3)])
+    return np.vstack([sr.vector(k, 3, limit=LENGTH_MAX, unit="m") for k in ("start", "end")])
 
 
 def read_body(file: str, path: str, data: Any) -> BodySpec:
     r = Reader(file, path, data, ("name", "mass", "com", "inertia", "segment", "joint"))
-    name = r.string("name")
+    name = r.name()
     if name == WORLD:
         r.fail("name", f"{WORLD!r} is reserved for the fixed base")
     mass = r.number("mass")
     if mass < 0.0:
         r.fail("mass", f"negative mass {mass}")
-    com = r.vector("com", 3, [0.0, 0.0, 0.0])
+    if mass > MASS_MAX:
+        r.fail("mass", f"must be in [0, {MASS_MAX:g}] kg, got {mass:g}")
+    com = r.vector("com", 3, [0.0, 0.0, 0.0], limit=LENGTH_MAX, unit="m")
     inertia = read_inertia(r) if r.has("inertia") else np.zeros((3, 3))
     if not r.has("inertia") and mass > 0.0:
         r.fail("inertia", "missing required field (a body with mass needs an inertia)")
@@ -244,32 +311,31 @@ def read_attachment(file: str, path: str, data: Any, is_first: bool) -> Attachme
     if kind != "body" and r.has("point"):
         r.fail("point", f"'point' belongs to body attachments, not {kind}")
     if kind == "world":
-        return Attachment("world", r.vector("world", 3))
+        return Attachment("world", r.vector("world", 3, limit=LENGTH_MAX, unit="m"))
     if kind == "body":
-        return Attachment("body", r.vector("point", 3), body=r.string("body"))
+        return Attachment("body", r.vector("point", 3, limit=LENGTH_MAX, unit="m"), body=r.string("body"))
     if not is_first:
         r.fail("pulley", "a swivel pulley can only be the first attachment of a route")
     p = Reader(file, r.where("pulley"), r.get("pulley"), ("point", "axis", "radius"))
-    axis = p.vector("axis", 3)
-    norm = float(np.linalg.norm(axis))
-    if norm < 1e-12:
-        p.fail("axis", "the entry axis must be non-zero")
-    radius = p.number("radius")
+    axis = _direction(p, "axis", "the entry axis")
+    radius = p.number("radius", limit=RADIUS_MAX, low=0.0, unit="m")
     if radius <= 0.0:
         p.fail("radius", f"the pulley radius must be positive, got {radius}")
-    return Attachment("pulley", p.vector("point", 3), axis=axis / norm, radius=radius)
+    return Attachment("pulley", p.vector("point", 3, limit=LENGTH_MAX, unit="m"), axis=axis, radius=radius)
 
 
 def read_cable(file: str, path: str, data: Any) -> CableSpec:
     r = Reader(file, path, data, ("name", "f_min", "f_max", "route"))
-    name = r.string("name")
-    f_min = r.number("f_min", 0.0)
-    f_max = r.number("f_max", allow_inf=True)
+    name = r.name()
+    f_min = r.number("f_min", 0.0, limit=FORCE_MAX, unit="N")
+    f_max = r.number("f_max", limit=FORCE_MAX, unit="N", allow_inf="+")
     if f_min < 0.0:
         r.fail("f_min", f"cables can only pull: f_min must be >= 0, got {f_min}")
     if f_min > f_max:
         r.fail("f_min", f"f_min ({f_min}) > f_max ({f_max})")
     items = r.sequence("route", min_length=2)
+    if len(items) > MAX_ROUTE:
+        r.fail("route", f"{len(items)} attachments is more than the {MAX_ROUTE} a cable route may have")
     route = tuple(
         read_attachment(file, f"{r.where('route')}[{i}]", item, i == 0) for i, item in enumerate(items)
     )
@@ -300,7 +366,8 @@ def _read_angles(r: Reader) -> tuple[str, ...]:
 
 
 def _read_point(r: Reader) -> OperationalPointSpec:
-    return OperationalPointSpec(r.string("body"), r.vector("offset", 3, [0.0, 0.0, 0.0]), _read_axes(r))
+    offset = r.vector("offset", 3, [0.0, 0.0, 0.0], limit=LENGTH_MAX, unit="m")
+    return OperationalPointSpec(r.string("body"), offset, _read_axes(r))
 
 
 def read_operational_space(file: str, data: Any) -> OperationalSpaceSpec:

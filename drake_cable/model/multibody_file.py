@@ -20,11 +20,15 @@ joints. Conversion (documented in ``models/README.md``):
   damping, friction, limits on velocity/effort and all geometry are ignored; the parsed
   position limits become the user limits q_min/q_max (data for the avoidance only).
 
-Relative paths are relative to the model file, and such a file is first read under the limits
-of :mod:`drake_cable.model.safe_xml` (size, encoding, no entities, nesting, element count), as
-every XML model input; ``package://drake/...`` resolves inside the pydrake wheel; ``package://drake_models/...`` (downloaded on first use) is refused, and the
-package is removed from the parser's package map so that nothing the file includes can
-download either.
+Relative paths are relative to the model file; ``package://drake/...`` resolves inside the
+pydrake wheel; ``package://drake_models/...`` (downloaded on first use) is refused, and the
+package is removed from the parser's package map so that nothing can download. Before and
+while Drake parses it the file is screened (:mod:`drake_cable.model.multibody_screen`: the
+limits of every XML input, no ``<include>``, numbers that are numbers, Drake's warnings about
+replaced mass properties as errors). Geometry (meshes) is never loaded: the plant has no scene
+graph. The parsed masses, centres of mass and inertias must lie in the ranges of the model
+format (:mod:`drake_cable.model.model_fields`); the parsed joints are read as the format's,
+and a parsed value out of range names the file and the joint.
 """
 
 from __future__ import annotations
@@ -40,9 +44,10 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_cable.errors import ModelError
+from drake_cable.files.text import describe
 from drake_cable.model.joint_types import AXIS_TYPES, FIXED, refusal
-from drake_cable.model.model_fields import Reader, read_joint, read_segment
-from drake_cable.model.safe_xml import read_xml
+from drake_cable.model.model_fields import INERTIA_MAX, LENGTH_MAX, MASS_MAX, Reader, read_joint, read_segment
+from drake_cable.model.multibody_screen import add_models, screen_file
 from drake_cable.model.schema import WORLD, BodyFrame, BodySpec
 
 FIELDS = ("file", "model_instance", "joints", "segments")
@@ -69,23 +74,23 @@ def _parse(r: Reader, file: str) -> tuple[MultibodyPlant, list]:
     if packages.Contains("drake_models"):
         packages.Remove("drake_models")
     if url.startswith("package://"):
+        try:
+            path = Path(packages.ResolveUrl(url))
+        except Exception as exc:  # noqa: BLE001 - Drake's RuntimeError for an unknown package or file
+            r.fail("file", f"cannot resolve {url}: {describe(' '.join(str(exc).split()))}")
         source = {"url": url}
     else:
         path = Path(url)
         if not path.is_absolute():
             path = (Path.cwd() if file == "<string>" else Path(file).resolve().parent) / path
-        if not path.is_file():
-            r.fail("file", f"no such file {path}")
-        try:  # the same limits as every XML model input, before Drake's parser sees the file
-            read_xml(path)
-        except ModelError as exc:
-            r.fail("file", f"{path}: {exc.reason}")
         source = {"file_name": str(path)}
-    try:
-        instances = parser.AddModels(**source)
-    except Exception as exc:  # Drake raises RuntimeError/ValueError with the parser's message
-        message = " ".join(str(exc).split())
-        r.fail("file", f"Drake cannot parse {url}: {message[:600]}")
+    if not path.is_file():
+        r.fail("file", f"no such file {path}")
+    reason = screen_file(path)  # the limits of every XML input, includes, numbers
+    if reason is None:
+        instances, reason = add_models(parser, source)
+    if reason is not None:
+        r.fail("file", f"{path}: {reason}")
     return plant, instances
 
 
@@ -101,14 +106,24 @@ def _instance(r: Reader, plant: MultibodyPlant, instances: list):
     return instances[0]
 
 
-def _mass_properties(body, R_MC: np.ndarray, p_MC: np.ndarray):
-    """(mass, com, central inertia) of a parsed body, expressed in the frame M (X_MC given)."""
+def _mass_properties(r: Reader, body, R_MC: np.ndarray, p_MC: np.ndarray):
+    """(mass, com, central inertia) of a parsed body, expressed in the frame M (X_MC given),
+    within the ranges of the model format."""
     inertia = body.default_spatial_inertia()
     mass = float(inertia.get_mass())
+    if not 0.0 <= mass <= MASS_MAX:  # also NaN
+        r.fail("file", f"body {body.name()!r}: mass {describe(mass)} kg is not in [0, {MASS_MAX:g}]")
     if mass == 0.0:
         return 0.0, np.zeros(3), np.zeros((3, 3))
     com = np.asarray(inertia.get_com(), dtype=float)
+    if not np.all(np.abs(com) <= LENGTH_MAX):
+        r.fail("file", f"body {body.name()!r}: centre of mass {com.tolist()} is not within ±{LENGTH_MAX:g} m")
     central = inertia.Shift(com).CalcRotationalInertia().CopyToFullMatrix3()
+    if not np.all(np.abs(central) <= INERTIA_MAX):
+        r.fail(
+            "file",
+            f"body {body.name()!r}: inertia entries must be within ±{INERTIA_MAX:g} kg·m², got {central.tolist()}",
+        )
     return mass, R_MC @ com + p_MC, R_MC @ central @ R_MC.T
 
 
@@ -206,13 +221,19 @@ def read_multibody(file: str, path: str, data: Any) -> tuple[list[BodySpec], lis
         jdata["parent"] = parent
         jdata["location"] = X_PF.translation().tolist()
         jdata["rotation"] = {"matrix": X_PF.rotation().matrix().tolist()}
-        spec_joint = dataclasses.replace(read_joint(file, where, jdata), name=joint.name())
+        try:
+            spec_joint = dataclasses.replace(read_joint(file, where, jdata), name=joint.name())
+        except ModelError as exc:
+            key = exc.field.rsplit(".", 1)[-1]
+            if key in (overrides.get(joint.name(), {}) or {}):
+                raise  # the user's own override is wrong
+            r.fail("file", f"joint {joint.name()!r} as parsed: {key}: {exc.reason}")
         identity = np.array_equal(X_MC.GetAsMatrix34(), np.eye(3, 4))
         R_MC = np.eye(3) if identity else X_MC.rotation().matrix()
         p_MC = np.zeros(3) if identity else X_MC.translation()
         if not identity:
             frames[body.name()] = BodyFrame(body.name(), R_MC, p_MC)
-        mass, com, inertia = _mass_properties(body, R_MC, p_MC)
+        mass, com, inertia = _mass_properties(r, body, R_MC, p_MC)
         specs.append(BodySpec(body.name(), mass, com, inertia, None, spec_joint))
         paths.append(f"{path}.file[{body.name()}]")
     joint_frames = {f.index() for j in joints for f in (j.frame_on_parent(), j.frame_on_child())}

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from drake_cable.errors import CableGeometryError
 from drake_cable.model.cable_derivatives import cable_jacobian_derivative
 from drake_cable.model.cable_tables import build_cable_tables
 from drake_cable.model.cables import (
@@ -40,7 +41,7 @@ from drake_cable.model.kinematics import (
     segment_points,
 )
 from drake_cable.model.loader import load_spec
-from drake_cable.model.model_checks import check_cable_geometry, check_mass_matrix
+from drake_cable.model.model_checks import check_cable_geometry, check_mass_matrix, geometry_problem
 from drake_cable.model.model_library import resolve_model_path
 from drake_cable.model.operational_space import OperationalSpace
 from drake_cable.model.plant import PlantInfo, build_plant
@@ -162,26 +163,51 @@ class CableRobot:
     def _vec(self, vec: np.ndarray) -> np.ndarray:
         return vec if self.info.identity else vec[self.info.v_index]
 
+    def _defined(self, q, values: np.ndarray) -> np.ndarray:
+        """``values`` (cable quantities at q), or CableGeometryError naming the cable where the
+        geometry is undefined at q (then they hold NaN)."""
+        if not np.all(np.isfinite(values)):
+            problem = self.geometry_problem(q)
+            if problem is not None:
+                raise CableGeometryError(f"{self.name}: {problem}")
+        return values
+
     # ------------------------------------------------------------------ public model API
 
+    def geometry_problem(self, q) -> str | None:
+        """Why the cable geometry is undefined at q (``FIELD: cable 'c': ...``: a segment of zero
+        length, a swivel pulley's next attachment on its axis or inside it), or None."""
+        q = np.asarray(q, dtype=float)
+        if not np.all(np.isfinite(q)):
+            return None
+        problem = geometry_problem(
+            self.spec, self.cable_tables, self.group_poses(q), f"q = {np.round(q, 6).tolist()}"
+        )
+        return None if problem is None else f"{problem[0]}: {problem[1]}"
+
     def cable_state(self, q, jacobian: bool = True) -> CableState:
-        """Cable kinematics at q (Drake velocity order for the Jacobians)."""
+        """Cable kinematics at q (Drake velocity order for the Jacobians); raises
+        :class:`~drake_cable.errors.CableGeometryError` where the geometry is undefined."""
         self.set_state(q)
-        return self.cables.evaluate(self._ctx, jacobian)
+        state = self.cables.evaluate(self._ctx, jacobian)
+        self._defined(q, state.lengths if state.L is None else state.L)
+        return state
 
     def cable_lengths(self, q) -> np.ndarray:
-        """(m,) cable lengths l = s1(q) [m], swivel-pulley arcs included."""
+        """(m,) cable lengths l = s1(q) [m], swivel-pulley arcs included; raises
+        :class:`~drake_cable.errors.CableGeometryError` where they are undefined."""
         self.set_state(q)
-        return self.cables.evaluate(self._ctx, jacobian=False).lengths
+        return self._defined(q, self.cables.evaluate(self._ctx, jacobian=False).lengths)
 
     def cable_jacobian(self, q) -> np.ndarray:
-        """(m, n) L = ∂l/∂q."""
+        """(m, n) L = ∂l/∂q; raises :class:`~drake_cable.errors.CableGeometryError` where the
+        geometry is undefined (a segment of zero length has no direction)."""
         self.set_state(q)
-        return self._cols(self.cables.jacobian(self._ctx))
+        return self._defined(q, self._cols(self.cables.jacobian(self._ctx)))
 
     def cable_jacobian_fast(self, q: np.ndarray) -> np.ndarray:
         """:meth:`cable_jacobian` without input checks, for hot loops (finite differences).
-        ``q`` must be a float array of shape (n,)."""
+        ``q`` must be a float array of shape (n,); NaN rows where the geometry is undefined."""
         self.plant.SetPositions(self._ctx, q if self.info.identity else self.info.to_drake_q(q))
         self._q_key = None
         return self._cols(self.cables.jacobian(self._ctx))

@@ -6,7 +6,9 @@ come from anywhere. :func:`read_xml` refuses, quickly and with one
 reach outside the file:
 
 * a file larger than :data:`MAX_BYTES` (checked before it is read);
-* text that is not UTF-8 (or an XML declaration naming another encoding);
+* text that is not UTF-8, with the checks of every input text
+  (:func:`drake_cable.files.text.decode_utf8`: UTF-16/32, NUL bytes, invalid bytes), or an XML
+  declaration naming another encoding;
 * entity declarations of any kind (billion laughs, quadratic blow-up, external entities):
   parsed by ``defusedxml`` with ``forbid_entities`` and ``forbid_external``; a DOCTYPE that
   only names an external DTD (as CASPR's files do) is allowed and never fetched;
@@ -28,10 +30,12 @@ import defusedxml
 import defusedxml.ElementTree as SafeElementTree
 
 from drake_cable.errors import ModelError
+from drake_cable.files.text import check_size, decode_utf8, describe, read_bytes
 
 #: Largest XML file read [bytes] (CASPR's largest model file is 87 kB).
 MAX_BYTES = 4 * 1024 * 1024
-#: Deepest element nesting accepted (CASPR's files nest 6 deep, URDF/SDFormat ~8).
+#: Deepest element nesting accepted (CASPR's files nest 6 deep, URDF/SDFormat ~8); the same
+#: bound as for YAML (:data:`drake_cable.files.safe_yaml.MAX_DEPTH`).
 MAX_DEPTH = 64
 #: Most elements accepted in one file.
 MAX_ELEMENTS = 200_000
@@ -41,28 +45,19 @@ _UTF8_NAMES = ("utf-8", "utf8", "us-ascii", "ascii")
 
 
 def _check_encoding(path: str, data: bytes) -> None:
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise ModelError(path, "", "the file is UTF-16 text; only UTF-8 XML is read")
-    match = _DECLARATION.match(data[:200])
+    """UTF-8 only (the checks of every input text, :func:`~drake_cable.files.text.decode_utf8`),
+    and no XML declaration naming another encoding."""
+    decode_utf8(data, path, error=ModelError)
+    match = _DECLARATION.match(data.removeprefix(b"\xef\xbb\xbf")[:200])
     if match and match.group(1).decode("ascii").lower() not in _UTF8_NAMES:
         raise ModelError(
             path, "", f"the XML declaration names encoding {match.group(1).decode()!r}; only UTF-8 is read"
         )
-    try:
-        data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise ModelError(
-            path, "", f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start} (line {line})"
-        ) from None
 
 
 def parse_xml_bytes(data: bytes, path: str = "<string>") -> ElementTree.Element:
     """Parse XML bytes under the limits of this module; ``path`` names the source in errors."""
-    if len(data) > MAX_BYTES:
-        raise ModelError(
-            path, "", f"{len(data)} bytes is more than the {MAX_BYTES} an XML model file may have"
-        )
+    check_size(len(data), MAX_BYTES, path, what="XML model file", error=ModelError)
     _check_encoding(path, data)
     depth = 0
     elements = 0
@@ -93,10 +88,12 @@ def parse_xml_bytes(data: bytes, path: str = "<string>") -> ElementTree.Element:
         raise ModelError(
             path,
             "",
-            f"declares the entity {exc.name!r}: entity declarations are refused (entity expansion attacks)",
+            f"declares the entity {describe(exc.name)}: entity declarations are refused (entity expansion attacks)",
         ) from None
     except defusedxml.ExternalReferenceForbidden as exc:
-        raise ModelError(path, "", f"refers to the external resource {exc.sysid!r}: refused") from None
+        raise ModelError(
+            path, "", f"refers to the external resource {describe(exc.sysid)}: refused"
+        ) from None
     except defusedxml.DefusedXmlException as exc:
         raise ModelError(path, "", f"refused XML construct: {exc}") from None
     except ElementTree.ParseError as exc:
@@ -112,14 +109,5 @@ def parse_xml_bytes(data: bytes, path: str = "<string>") -> ElementTree.Element:
 
 def read_xml(path: str | Path) -> ElementTree.Element:
     """Read and parse an XML file under the limits of this module; errors name the file."""
-    path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise ModelError(
-                str(path), "", f"{size} bytes is more than the {MAX_BYTES} an XML model file may have"
-            )
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ModelError(str(path), "", f"cannot read the file ({exc.strerror})") from None
-    return parse_xml_bytes(data, str(path))
+    data = read_bytes(path, limit=MAX_BYTES, what="XML model file", error=ModelError)
+    return parse_xml_bytes(data, str(Path(path)))

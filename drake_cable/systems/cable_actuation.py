@@ -33,6 +33,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_cable.config.checks import one_of
 from drake_cable.config.simulation import FORCE_MODES
+from drake_cable.errors import CableGeometryError
 from drake_cable.model.cables import cable_generalized_forces_at, cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
@@ -74,6 +75,7 @@ class CableActuation(LeafSystem):
         # those of ``robot.plant``; the cable geometry runs on the robot's compiled kinematics
         # (its kinematic tree and cable tables, model order).
         self._plant = robot.plant
+        self._robot = robot
         tables = robot.cable_tables.kernel  # writable copies: numba dispatches them faster
         self._tree = robot.kinematic_tree.kernel_arguments
         self._tables = tables.geometry_arguments
@@ -155,7 +157,10 @@ class CableActuation(LeafSystem):
                 "cable forces are not finite: the plant state is not finite (the simulation diverged)"
             )
         q = x[: self._nq] if self._q_index is None else x[: self._nq][self._q_index]
-        raise RuntimeError(
-            "cable forces are not finite: the cable geometry is undefined at q = "
+        problem = self._robot.geometry_problem(q)
+        raise CableGeometryError(
+            f"cable forces are not finite: {problem}"
+            if problem is not None
+            else "cable forces are not finite: the cable geometry is undefined at q = "
             f"{np.array2string(q, precision=4, separator=', ')} (model order)"
         )

@@ -33,7 +33,7 @@ def parse_number(text: str, *, allow_inf: bool = False) -> float | None:
     if not _NUMBER.match(text):
         return None
     value = float(text)
-    if math.isinf(value) and not allow_inf:
+    if math.isinf(value) and (not allow_inf or "inf" not in text.lower()):  # 1e400: not a number
         return None
     return value
 
