@@ -61,6 +61,7 @@ class Case:
     base: str = ""  # override: the base scenario
     label: str = ""  # the class of the case (for the table's footnotes)
     where: str = ""  # the file the error must name, if not ``target`` (a fault in another file)
+    run: bool = True  # a valid case: also run briefly (False: a model no actuation holds at rest)
 
     def __post_init__(self):
         if not self.label:
@@ -270,7 +271,7 @@ def verdict(case: Case, root: Path) -> Verdict:
         return Verdict("traceback", "".join(lines)[:300], time.perf_counter() - t0)
     if case.expect == "error":
         return Verdict("accepted", "loaded without an error", time.perf_counter() - t0)
-    if run is None:
+    if run is None or not case.run:
         return Verdict("ok", "loaded", time.perf_counter() - t0)
     try:
         success, reason = run()

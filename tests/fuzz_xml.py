@@ -71,6 +71,8 @@ def _model(file: str, kind: str) -> dict:
         "mjcf": [("upper", [0, 0.05, -0.2]), ("upper", [0.05, 0, -0.2]), ("lower", [0, 0.05, -0.3]), ("lower", [0.05, 0, -0.3])],
     }[kind]  # fmt: skip
     anchors = [[2, 1, 2], [-2, 1, 2], [1, -2, 2], [-1, -2, -1]]
+    if kind == "urdf":  # anchors that hold the planar arm at rest about q = 0 (the run's preflight)
+        anchors = [[1.8, 0.9, 0.2], [-0.9, -1.4, 1.9], [0.1, -1.5, 0.5], [1.1, 0.5, 1.7]]
     body = {"urdf": "arm", "sdf": "head", "mjcf": "lower"}[kind]
     return {
         "name": f"mb_{kind}",
