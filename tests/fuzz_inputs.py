@@ -15,6 +15,11 @@ would hit (``load_robot``, ``load_scenario`` + ``build_closed_loop``, ``apply_ov
 * ``hang``: given by the measuring harness (``python -m tests.fuzz_inputs``) when a case does
   not finish within its generous per-case limit; the tests use one timeout for the whole corpus.
 
+Re-measuring the issue's table (each case in a child process; a case over 30 s is a hang)::
+
+    python -m tests.fuzz_inputs OUT.json [KIND,KIND...]   # measure, print the table
+    python -m tests.fuzz_inputs --table OUT.json          # print the table of a measurement
+
 The generators live in ``tests/fuzz_models.py``, ``tests/fuzz_scenarios.py`` and
 ``tests/fuzz_xml.py``; :func:`corpus` collects them. Only APIs that exist since the branch start
 are used, so the same corpus measures the code before and after (the issue's table).
@@ -44,6 +49,8 @@ SHORT_RUN = 0.03
 SENTINEL = "FUZZ_SENTINEL_VALUE"
 DUP = "FUZZ_DUPLICATE__"
 REPO = Path(__file__).resolve().parents[1]
+#: libyaml's emitter where PyYAML has it (the pure-Python one costs ~20 s of CPU for the corpus).
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
 @dataclass
@@ -81,7 +88,14 @@ class Verdict:
 
 def dump(data) -> str:
     """Block YAML with flow-style leaves, keys in the given order."""
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100_000, allow_unicode=True)
+    return yaml.dump(
+        data,
+        Dumper=_DUMPER,
+        sort_keys=False,
+        default_flow_style=None,
+        width=100_000,
+        allow_unicode=True,
+    )
 
 
 def with_sentinel(data, path: tuple, replacement: str, *, value=SENTINEL) -> str:
@@ -288,7 +302,7 @@ def verdict(case: Case, root: Path) -> Verdict:
 
 
 GOOD = {"clear", "ok"}
-#: The one timeout of the corpus tests [s]: generous (the whole corpus takes ~30 s of CPU here);
+#: The one timeout of the corpus tests [s]: generous (the whole corpus takes ~15 s of CPU here);
 #: it only turns a hang into a failure (the worker process is stopped with a traceback dump).
 CORPUS_TIMEOUT = 900
 CHUNK = 40
@@ -414,17 +428,28 @@ def measure(out: Path, per_case_limit: float = 30.0, kinds: set[str] | None = No
 
 
 def print_table(table: dict) -> None:
-    cols = ["clear", "unclear", "traceback", "hang", "accepted", "ok", "bad run"]
-    print("| path | tried | " + " | ".join(cols) + " |")
-    print("|---|---|" + "---|" * len(cols))
+    """The issue's table (bad inputs: tried, clear error, unclear error, raw traceback, hang,
+    wrongly accepted) and the valid inputs of the corpus (tried, loaded and ran, refused or
+    failed)."""
+    bad = ["clear", "unclear", "traceback", "hang", "accepted"]
+    print(
+        "| path | bad tried | clear error | unclear error | raw traceback | hang | wrongly accepted "
+        "| valid tried | valid ok | valid refused or failed |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for kind, label in ROWS.items():
         row = table.get(kind, {})
-        print(f"| {label} | {sum(row.values())} | " + " | ".join(str(row.get(c, 0)) for c in cols) + " |")
+        n_bad = sum(row.get(c, 0) for c in bad)
+        n_valid = row.get("ok", 0) + row.get("bad run", 0)
+        cells = [n_bad, *(row.get(c, 0) for c in bad), n_valid, row.get("ok", 0), row.get("bad run", 0)]
+        print(f"| {label} | " + " | ".join(map(str, cells)) + " |")
 
 
 if __name__ == "__main__":
     if sys.argv[1] == "--worker":
         _worker([int(x) for x in sys.argv[3].split(",")], sys.argv[2])
+    elif sys.argv[1] == "--table":  # the table of an earlier measurement
+        print_table(json.loads(Path(sys.argv[2]).read_text())["table"])
     else:
         kinds = set(sys.argv[2].split(",")) if len(sys.argv) > 2 else None
         print_table(measure(Path(sys.argv[1]), kinds=kinds))
