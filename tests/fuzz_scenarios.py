@@ -291,9 +291,45 @@ def valid_cases() -> list[Case]:
     return out
 
 
+CSV = "samples.csv"
+_GOOD_CSV = "t,x,y,z\n0,0,0,0\n0.5,0.001,0,0\n1,0,0,0\n"
+
+
+def csv_cases(rng: random.Random) -> list[Case]:
+    """``shape: csv`` with a bad samples file (named in the error, with the row where one is at
+    fault), and a good one that runs."""
+    data = shipped("bmarm_star")
+    data["trajectory"] = {"shape": "csv", "file": CSV, "duration": 1.0}
+    text = dump(data)
+    bad = {
+        "empty": (b"", None),
+        "header-only": (b"t,x,y,z\n", None),
+        "utf-16": (_GOOD_CSV.encode("utf-16"), None),
+        "binary": (bytes(rng.randrange(256) for _ in range(2000)), None),
+        "unknown-column": (_GOOD_CSV.replace("z", "w").encode(), "row 1"),
+        "missing-column": (_GOOD_CSV.replace(",z", "").encode(), "row 1"),
+        "nan": (_GOOD_CSV.replace("0.001", "nan").encode(), "row 3"),
+        "inf": (_GOOD_CSV.replace("0.001", "inf").encode(), "row 3"),
+        "text": (_GOOD_CSV.replace("0.001", "abc").encode(), "row 3"),
+        "short-row": (_GOOD_CSV.replace("0.5,0.001,0,0", "0.5,0.001").encode(), "row 3"),
+        "overflow": (_GOOD_CSV.replace("0.001", "1e400").encode(), "row 3"),
+    }
+    out = []
+    for label, (csv_data, field) in bad.items():
+        case = _case(f"csv-{label}:bmarm_star", text, field, files={CSV: csv_data})
+        case.where = CSV
+        out.append(case)
+    missing = _case("csv-missing-file:bmarm_star", text, None)
+    missing.where = CSV
+    out.append(missing)
+    out.append(_case("valid-csv:bmarm_star", text, None, "valid", files={CSV: _GOOD_CSV.encode()}))
+    return out
+
+
 def scenario_cases() -> list[Case]:
     rng = random.Random(SEED)
-    return number_cases(rng) + type_cases() + semantic_cases() + hostile_cases(rng) + valid_cases()
+    cases = number_cases(rng) + type_cases() + semantic_cases() + hostile_cases(rng) + valid_cases()
+    return cases + csv_cases(rng)
 
 
 OVERRIDES_BAD = [
