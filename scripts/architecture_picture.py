@@ -33,6 +33,7 @@ from tests.test_architecture import LAYERS  # noqa: E402
 #: What each layer is, bottom to top (the comments of LAYERS, shortened for the picture).
 LAYER_ROLES = [
     "base utilities",
+    "untrusted input: caps, safe YAML/JSON",
     "settings (dataclasses + checks)",
     "scenario files, the robot, the wire protocol",
     "references; the math of one tick",

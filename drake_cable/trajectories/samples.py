@@ -20,6 +20,7 @@ E(ρ) = [Rz(y)Ry(p) x̂, Rz(y) ŷ, ẑ] (ρ = (r, p, y)).
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_cable import rotations
 from drake_cable.errors import TrajectoryError
+from drake_cable.files.text import read_text
 from drake_cable.trajectories.base import Trajectory, check_array, quintic_time_scaling
 from drake_cable.trajectories.pose import OrientationReference
 
@@ -129,17 +131,23 @@ class QuinticAngles(Trajectory):
         return self.points[k] + s * delta, ds * delta, dds * delta
 
 
+#: Largest CSV file of samples [bytes] (read through the project's one text path: size, UTF-8).
+CSV_MAX_BYTES = 16 << 20
+
+
+def _csv_error(file: str, field: str, reason: str) -> TrajectoryError:
+    return TrajectoryError(f"{file}: {field}: {reason}" if field else f"{file}: {reason}")
+
+
 def read_pose_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """(times (K,), positions (K, 3), angles (K, 3) or None) from a CSV with a header row naming
     ``t, x, y, z`` and optionally ``roll, pitch, yaw`` (any order, no other columns). Raises
     :class:`TrajectoryError` ``FILE: row N: ...`` for a bad file."""
     path = Path(path)
+    text = read_text(path, limit=CSV_MAX_BYTES, what="CSV file", error=_csv_error)
     try:
-        with path.open(newline="") as handle:
-            rows = list(csv.reader(handle))
-    except OSError as exc:
-        raise TrajectoryError(f"{path}: cannot read the CSV file ({exc.strerror})") from None
-    except (UnicodeDecodeError, csv.Error) as exc:
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
         raise TrajectoryError(f"{path}: not a text CSV file ({exc})") from None
     rows = [r for r in rows if any(cell.strip() for cell in r)]
     if not rows:
