@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_cable"
 #: Bottom to top. A module may import modules of lower layers, and modules of its own package
 #: (acyclic); nothing of a higher layer.
 LAYERS = [
-    ["errors", "rotations", "serialization", "realtime"],  # base utilities
+    ["errors", "rotations", "serialization", "realtime", "kernels"],  # base utilities, compiled kernels
     ["config"],  # settings: dataclasses with their checks
     ["scenario", "model", "hardware"],  # scenario files, the robot, the wire protocol
     ["trajectories", "control"],  # references; the math of one tick

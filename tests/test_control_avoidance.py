@@ -9,7 +9,7 @@ from drake_cable.control.avoidance import AvoidanceResult, avoiding_acceleration
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
-from drake_cable.control.segments import segment_distance, segment_distances
+from drake_cable.kernels.segments import segment_distance, segment_distances
 
 UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
 

@@ -13,6 +13,7 @@ from pydrake.common.containers import namedview
 
 __all__ = [
     "DIAGNOSTIC_FIELDS",
+    "DIAGNOSTIC_INDEX",
     "FAILED",
     "INFEASIBLE",
     "NONFINITE",
@@ -49,11 +50,13 @@ TIMING_FIELDS = ("solve_time", "tick_time")
 _NAN_FIELDS = ("manipulability", "delta_min", "joint_limit_margin", "orientation_error")
 
 ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_FIELDS)
+#: The index of each entry in the vector (for writing a tick's entries without a view).
+DIAGNOSTIC_INDEX = {name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)}
+_TEMPLATE = np.zeros(len(DIAGNOSTIC_FIELDS))
+_TEMPLATE[[DIAGNOSTIC_INDEX[name] for name in _NAN_FIELDS]] = np.nan
 
 
-def new_diagnostics() -> ControllerDiagnostics:
-    """A fresh diagnostics vector: zeros, NaN where a term is absent."""
-    view = ControllerDiagnostics(np.zeros(len(DIAGNOSTIC_FIELDS)))
-    for name in _NAN_FIELDS:
-        setattr(view, name, np.nan)
-    return view
+def new_diagnostics() -> np.ndarray:
+    """A fresh diagnostics vector: zeros, NaN where a term is absent (write entries by
+    :data:`DIAGNOSTIC_INDEX`, read them through :data:`ControllerDiagnostics`)."""
+    return _TEMPLATE.copy()

@@ -20,13 +20,8 @@ The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 import numpy as np
 
 from drake_cable.config.controller import InterferenceSettings
-from drake_cable.control.avoidance import (
-    AvoidanceResult,
-    avoiding_acceleration,
-    hard_row_active,
-    sigmoid_weight,
-)
-from drake_cable.control.segments import segment_distances
+from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
+from drake_cable.kernels import avoidance as kernels
 
 
 class InterferenceAvoidance:
@@ -56,16 +51,22 @@ class InterferenceAvoidance:
             for s in range(n_seg):
                 cable_seg.append(s)
                 cable_link.append(k)
-        self._cable_seg = np.array(cable_seg, dtype=int)
-        self._cable_link = np.array(cable_link, dtype=int)
-        self._pair_a = np.array([names.index(a) for a, _ in settings.body_pairs], dtype=int)
-        self._pair_b = np.array([names.index(b) for _, b in settings.body_pairs], dtype=int)
+        self._cable_seg = np.array(cable_seg, dtype=np.int64)
+        self._cable_link = np.array(cable_link, dtype=np.int64)
+        self._pair_a = np.array([names.index(a) for a, _ in settings.body_pairs], dtype=np.int64)
+        self._pair_b = np.array([names.index(b) for _, b in settings.body_pairs], dtype=np.int64)
+        self._pairs = (self._cable_seg, self._cable_link, self._pair_a, self._pair_b)
         self.n_pairs = len(cable_seg) + len(self._pair_a)
         if self.n_pairs == 0:
             raise ValueError("interference: enabled but no cable_bodies or body_pairs configured")
         self._link_names = names
-        self._routing = robot.cables
-        self._tables = robot.cable_tables
+        t = robot.cable_tables.kernel
+        tree = robot.kinematic_tree.kernel
+        self._points = (t.segment_start, t.segment_end)
+        self._slots = (t.point_kind, t.slot_next, t.slot_F, t.slot_axis, t.slot_radius)
+        self._segment_joint = np.array([tree.joint_of(b) for b in names], dtype=np.int64)
+        self._tree = (tree.revolute, tree.ancestor_or_self)
+        self._caspr = form == "caspr"
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
@@ -78,39 +79,26 @@ class InterferenceAvoidance:
 
     def distances(self, cable_segments: np.ndarray, link_segments: np.ndarray):
         """(δ (n_pairs,), s, t) for the current segments."""
-        first = np.concatenate([cable_segments[self._cable_seg], link_segments[self._pair_a]])
-        second = np.concatenate([link_segments[self._cable_link], link_segments[self._pair_b]])
-        return segment_distances(first[:, 0], first[:, 1], second[:, 0], second[:, 1])
-
-    def _link_jacobians(self, terms, link: int) -> np.ndarray:
-        return self.robot.segment_jacobians(terms, link)
+        return kernels.pair_distances(cable_segments, link_segments, *self._pairs)
 
     def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
-        nc = len(self._cable_seg)
-        if index < nc:
-            seg = self._cable_seg[index]
-            P = terms.cable_segments[seg]
-            i0, i1 = self._tables.segment_start[seg], self._tables.segment_end[seg]
-            Jp = terms.cable_point_jacobians
-            J0 = self._routing.point_jacobian(i0, terms.cable_points, Jp)
-            J1 = self._routing.point_jacobian(i1, terms.cable_points, Jp)
-            Q = terms.link_segments[self._cable_link[index]]
-            JQ = self._link_jacobians(terms, self._cable_link[index])
-        else:
-            i = index - nc
-            P = terms.link_segments[self._pair_a[i]]
-            J0, J1 = self._link_jacobians(terms, self._pair_a[i])
-            Q = terms.link_segments[self._pair_b[i]]
-            JQ = self._link_jacobians(terms, self._pair_b[i])
-        p = P[0] + s * (P[1] - P[0])
-        q = Q[0] + t * (Q[1] - Q[0])
-        d = p - q
-        dist = float(np.sqrt(d @ d))
-        if dist < 1e-12:
-            return np.zeros(self.robot.n)
-        Jp = (1.0 - s) * J0 + s * J1
-        Jq = (1.0 - t) * JQ[0] + t * JQ[1]
-        return (d / dist) @ (Jp - Jq)
+        """∇δ of pair ``index`` at its closest-point parameters (module docstring)."""
+        return kernels.pair_gradient(
+            index,
+            s,
+            t,
+            terms.cable_segments,
+            terms.link_segments,
+            *self._pairs,
+            *self._points,
+            terms.cable_points,
+            terms.cable_point_jacobians,
+            *self._slots,
+            self._segment_joint,
+            terms.joint_axes,
+            terms.joint_points,
+            *self._tree,
+        )
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
@@ -122,7 +110,7 @@ class InterferenceAvoidance:
         hard = hard_row_active(h, st.hard_limit, st.hard_band)
         weight = sigmoid_weight(h, st.buffer, st.lambda_w)
         if hard or (need_gradient and weight > 0.0):
-            grad = self._gradient(terms, i, float(s[i]), float(t[i]))
+            grad = self._gradient(terms, i, s[i], t[i])
         else:
             grad = np.zeros(self.robot.n)
         return AvoidanceResult(
@@ -130,7 +118,7 @@ class InterferenceAvoidance:
             h=h,
             gradient=grad,
             weight=weight,
-            qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period, self.form),
+            qdd=kernels.avoiding_acceleration(grad, terms.v, float(st.k1), self.period, self._caspr),
             hard_active=hard,
             epsilon=st.epsilon,
             diagnostics={"delta_min": h, "interference_weight": weight},

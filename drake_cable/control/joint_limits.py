@@ -13,12 +13,8 @@ so the term fades in as a joint comes within ``buffer`` of a limit.
 import numpy as np
 
 from drake_cable.config.controller import JointLimitSettings
-from drake_cable.control.avoidance import (
-    AvoidanceResult,
-    avoiding_acceleration,
-    hard_row_active,
-    sigmoid_weight,
-)
+from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
+from drake_cable.kernels import avoidance as kernels
 
 
 class JointLimitAvoidance:
@@ -35,20 +31,16 @@ class JointLimitAvoidance:
         bad = [c for c in coords if c < 0 or c >= robot.n or c not in finite]
         if bad:
             raise ValueError(f"joint_limits.coordinates: {bad} are not coordinates with finite limits")
-        self.coordinates = coords
+        self.coordinates = np.asarray(coords, dtype=np.int64)
         self.q_min = robot.q_min[coords]
         self.q_max = robot.q_max[coords]
         self.n = robot.n
+        self._caspr = form == "caspr"
 
     def margin(self, q: np.ndarray) -> tuple[float, int, float]:
         """(h, worst coordinate, gradient sign) at q."""
-        qc = q[self.coordinates]
-        upper = self.q_max - qc
-        lower = qc - self.q_min
-        iu, il = int(np.argmin(upper)), int(np.argmin(lower))
-        if upper[iu] <= lower[il]:
-            return float(upper[iu]), int(self.coordinates[iu]), -1.0
-        return float(lower[il]), int(self.coordinates[il]), 1.0
+        h, j, sign = kernels.joint_limit_margin(q, self.coordinates, self.q_min, self.q_max)
+        return float(h), int(j), float(sign)
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
@@ -62,7 +54,7 @@ class JointLimitAvoidance:
             h=h,
             gradient=grad,
             weight=sigmoid_weight(h, s.buffer, s.lambda_w),
-            qdd=avoiding_acceleration(grad, terms.v, s.k1, self.period, self.form),
+            qdd=kernels.avoiding_acceleration(grad, terms.v, float(s.k1), self.period, self._caspr),
             hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
             epsilon=s.epsilon,
             diagnostics={"joint_limit_margin": h},

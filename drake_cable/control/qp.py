@@ -11,13 +11,16 @@ Constraints: the EoM M q̈ − B a = −C − G (n rows), bounds a_min ≤ a ≤
 
 :class:`ReactiveQP` keeps one ``MathematicalProgram`` built once, with its bindings updated in
 place each tick (no new program per tick), and the same matrices as dense arrays for the
-backends that take them directly (see :mod:`drake_cable.control.solvers`).
+backends that take them directly (see :mod:`drake_cable.control.solvers`), daqp's stacked form
+among them. One compiled call (:func:`drake_cable.kernels.qp.assemble`) writes them all.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.solvers import MathematicalProgram
+
+from drake_cable.kernels.qp import assemble, eom_residual
 
 
 class ReactiveQP:
@@ -26,6 +29,9 @@ class ReactiveQP:
     Attributes (dense data, valid after :meth:`update`):
         H (nz, nz), c (nz,): cost. A_eq (n, nz), b_eq (n,): EoM rows. lb, ub (nz,): bounds.
         A_in (k, nz), lb_in, ub_in (k,): hard rows (k = max_hard_rows); active: (k,) bool.
+        hard_A (k, n), hard_lower (k,): where the tick writes its hard rows before :meth:`update`.
+        n_active: the number of hard rows imposed. ``daqp_arrays()``: daqp's (H, f, A, upper,
+        lower, sense) of the current data (views).
     """
 
     def __init__(self, n: int, n_actuators: int, max_hard_rows: int):
@@ -44,7 +50,14 @@ class ReactiveQP:
         self.lb_in = np.full(max_hard_rows, -np.inf)
         self.ub_in = np.full(max_hard_rows, np.inf)
         self.active = np.zeros(max_hard_rows, dtype=bool)
-        self._diag = np.arange(n)
+        self.hard_A = np.zeros((max_hard_rows, n))
+        self.hard_lower = np.zeros(max_hard_rows)
+        self.n_active = 0
+        # daqp: bounds of z, then the n EoM equalities, then the active hard rows
+        self._A_daqp = np.zeros((n + max_hard_rows, nz))
+        self._upper = np.zeros(nz + n + max_hard_rows)
+        self._lower = np.zeros(nz + n + max_hard_rows)
+        self._sense = np.zeros(nz + n + max_hard_rows, dtype=np.int32)
         # The program: built once, bindings kept and updated in place.
         self.program = MathematicalProgram()
         self.z = self.program.NewContinuousVariables(nz, "z")
@@ -58,7 +71,7 @@ class ReactiveQP:
         )
         self._program_stale = True
 
-    def update(self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows) -> None:
+    def update(self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows=None) -> None:
         """Write one tick's data.
 
         Args:
@@ -67,26 +80,53 @@ class ReactiveQP:
             qdd_T, qdd_A (n,): tracking target and avoiding acceleration.
             alpha, beta: the cost weights α > 0, β ≥ 0.
             W_a (na,): diagonal of the actuation weight.
-            hard_rows: list of (row (n,), lower bound) for ∇h T_s q̈ ≥ lower (at most max_hard_rows).
+            hard_rows: list of (row (n,), lower bound) for ∇h T_s q̈ ≥ lower (at most
+                max_hard_rows); None: the first ``n_active`` rows already in ``hard_A``,
+                ``hard_lower``.
         """
-        n = self.n
-        H = self.H
-        H[self._diag, self._diag] = 1.0 + beta
-        H[n:, n:] = np.diag(alpha * W_a)
-        self.c[:n] = -(qdd_T + beta * qdd_A)
-        self.A_eq[:, :n] = M
-        self.A_eq[:, n:] = -B
-        self.b_eq[:] = -(C + G)
-        self.lb[n:] = a_min
-        self.ub[n:] = a_max
-        self.active[:] = False
-        self.A_in[:] = 0.0
-        self.lb_in[:] = -np.inf
-        for i, (row, lower) in enumerate(hard_rows):
-            self.A_in[i, :n] = row
-            self.lb_in[i] = lower
-            self.active[i] = True
+        if hard_rows is not None:
+            for i, (row, lower) in enumerate(hard_rows):
+                self.hard_A[i] = row
+                self.hard_lower[i] = lower
+            self.n_active = len(hard_rows)
+        assemble(
+            M,
+            B,
+            C,
+            G,
+            a_min,
+            a_max,
+            qdd_T,
+            qdd_A,
+            float(alpha),
+            float(beta),
+            W_a,
+            self.hard_A,
+            self.hard_lower,
+            self.n_active,
+            self.H,
+            self.c,
+            self.A_eq,
+            self.b_eq,
+            self.lb,
+            self.ub,
+            self.A_in,
+            self.lb_in,
+            self.ub_in,
+            self.active,
+            self._A_daqp,
+            self._upper,
+            self._lower,
+            self._sense,
+        )
         self._program_stale = True
+
+    def daqp_arrays(self):
+        """(H, f, A, upper, lower, sense) for ``daqp.solve``: simple bounds of z first, then the
+        EoM rows (sense 5, equalities) and the active hard rows; infinities clipped to 1e30."""
+        rows = self.n + self.n_active
+        size = self.nz + rows
+        return self.H, self.c, self._A_daqp[:rows], self._upper[:size], self._lower[:size], self._sense[:size]
 
     def sync_program(self) -> MathematicalProgram:
         """Write the dense data into the program's bindings (in place) and return it."""
@@ -101,7 +141,7 @@ class ReactiveQP:
 
     def eom_residual(self, z: np.ndarray) -> float:
         """max |M q̈ − B a + C + G| of a solution [N or N·m]."""
-        return float(np.max(np.abs(self.A_eq @ z - self.b_eq)))
+        return float(eom_residual(self.A_eq, self.b_eq, z))
 
     def bound_violation(self, z: np.ndarray) -> float:
         """Largest violation of the bounds and active hard rows by z (0 if none)."""

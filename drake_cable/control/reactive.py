@@ -3,13 +3,16 @@ framework so that it can be tested alone.
 
 Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, ln α, ln β]:
 
-1. model terms at (q, q̇) from one context update (``CableRobot.tick_terms``);
+1. model terms at (q, q̇) from one context update (``CableRobot.update_tick_terms``, into the
+   law's own :class:`~drake_cable.model.tick_terms.TickTerms`);
 2. tracking: e, b and q̈_T (:mod:`~drake_cable.control.tracking`);
 3. avoidance: each function's q̈_a, weight and hard row; q̈_A = Σ w_i q̈_a,i;
 4. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
    (:mod:`~drake_cable.control.solvers`).
 
-A failed solve or a non-finite input is reported (status and reason), never raised.
+Each step is one compiled call (:mod:`drake_cable.kernels`) on arrays the law allocates once;
+what is left in Python is the order of the steps, the avoidance functions' results and the
+solver call. A failed solve or a non-finite input is reported (status and reason), never raised.
 """
 
 import math
@@ -20,15 +23,31 @@ import numpy as np
 
 from drake_cable.config.controller import ControllerSettings
 from drake_cable.control.avoidance import combine
-from drake_cable.control.diagnostics import FAILED, NONFINITE, OK, STATUS_NAMES, new_diagnostics
+from drake_cable.control.diagnostics import (
+    DIAGNOSTIC_INDEX,
+    FAILED,
+    NONFINITE,
+    OK,
+    STATUS_NAMES,
+    new_diagnostics,
+)
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
-from drake_cable.control.tracking import commanded_acceleration, tracking_target
+from drake_cable.kernels.qp import all_finite
+from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track
 
 __all__ = ["ReactiveLaw", "StepResult"]
+
+_STATUS, _SOLVER_FLAG, _SOLVE_TIME, _TICK_TIME = (
+    DIAGNOSTIC_INDEX[k] for k in ("status", "solver_flag", "solve_time", "tick_time")
+)
+_HARD_ROWS, _ITERATIONS, _EOM_RESIDUAL = (
+    DIAGNOSTIC_INDEX[k] for k in ("hard_rows_active", "qp_iterations", "eom_residual")
+)
+_TRACKING_ERROR, _ORIENTATION_ERROR = (DIAGNOSTIC_INDEX[k] for k in ("tracking_error", "orientation_error"))
 
 
 def _gains(values, r: int, name: str) -> np.ndarray:
@@ -68,8 +87,6 @@ class ReactiveLaw:
         self.pose = space.is_pose
         # the orientation rows, as commanded_acceleration takes them (True: the pose layout)
         self.orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
-        self._position_rows = space.position_rows
-        self._orientation_rows = space.orientation_rows if space.has_orientation else None
         self.kp = _gains(settings.kp, r, "kp")
         self.kd = _gains(settings.kd, r, "kd")
         rows = space.orientation_rows
@@ -98,64 +115,99 @@ class ReactiveLaw:
         self.qp = ReactiveQP(robot.n, na, len(self.avoidances))
         self.backend = make_backend(settings.solver)
         self.n_theta = robot.n + 2
+        # the tick's arrays, allocated once
+        self.terms = robot.tick_workspace(link_segments=self._needs_links)
+        mode = POSE if space.is_pose else (SUBSET if space.has_orientation else PLAIN)
+        self._tracking = (
+            mode,
+            np.asarray(space.orientation_rows if space.has_orientation else [], dtype=np.int64),
+            np.asarray(space.orientation_axes if space.has_orientation else [], dtype=np.int64),
+            np.asarray(space.position_rows, dtype=np.int64),
+            np.ascontiguousarray(self.w_inv),
+        )
+        self._e = np.zeros(r)
+        self._b = np.zeros(r)
+        self._qdd_T = np.zeros(robot.n)
+        self._no_rotation = np.eye(3)
 
     def step(self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray) -> StepResult:
-        """Solve one tick. Returns a NaN actuation with a non-OK status on failure."""
+        """Solve one tick. Returns a NaN actuation with a non-OK status on failure.
+
+        ``q``, ``v``, ``reference`` and ``theta`` are float arrays; the returned arrays are new,
+        the law's :attr:`terms` are overwritten by the next tick."""
         t0 = time.perf_counter()
         robot = self.robot
         diag = new_diagnostics()
         nz = robot.n + robot.m + robot.p
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(reference))):
+        if not (all_finite(q) and all_finite(v) and all_finite(reference)):
             return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
-        d = theta[:n]
+        d = np.ascontiguousarray(theta[:n])
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
-        terms = robot.tick_terms(q, v, link_segments=self._needs_links)
-        b, e = commanded_acceleration(terms, reference, self.kp, self.kd, self.orientation)
-        ep = e[self._position_rows]
-        diag.tracking_error = float(np.sqrt(ep @ ep))
-        if self._orientation_rows is not None:
-            eo = e[self._orientation_rows]
-            diag.orientation_error = float(np.sqrt(eo @ eo))
-        qdd_T = tracking_target(terms.J, b, self.w_inv, d)
+        terms = robot.update_tick_terms(self.terms, q, v)
+        mode, rows, axes, position_rows, w_inv = self._tracking
+        err_p, err_o = track(
+            terms.x,
+            self._no_rotation if terms.R is None else terms.R,
+            terms.J,
+            terms.Jdot_v,
+            v,
+            reference,
+            self.kp,
+            self.kd,
+            mode,
+            rows,
+            axes,
+            position_rows,
+            w_inv,
+            d,
+            self._e,
+            self._b,
+            self._qdd_T,
+        )
+        diag[_TRACKING_ERROR] = err_p
+        diag[_ORIENTATION_ERROR] = err_o
         # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
-        # needed for hard rows (each function decides), which saves the finite differences.
+        # needed for hard rows (each function decides), which saves the work.
         results = [f.evaluate(terms, need_gradient=beta > 0.0) for f in self.avoidances]
-        hard_rows = []
+        qp = self.qp
+        k = 0
         for res in results:  # every term in the same form: its entries, its hard row
             for name, value in res.diagnostics.items():
-                setattr(diag, name, value)
+                diag[DIAGNOSTIC_INDEX[name]] = value
             row = res.hard_row(self.period, v)
             if row is not None:
-                hard_rows.append(row)
+                qp.hard_A[k] = row[0]
+                qp.hard_lower[k] = row[1]
+                k += 1
+        qp.n_active = k
         qdd_A = combine(results, n, self.form)
-        diag.hard_rows_active = len(hard_rows)
-        self.qp.update(
+        diag[_HARD_ROWS] = k
+        qp.update(
             M=terms.M,
             B=terms.B,
             C=terms.C,
             G=terms.G,
             a_min=self.a_min,
             a_max=self.a_max,
-            qdd_T=qdd_T,
+            qdd_T=self._qdd_T,
             qdd_A=qdd_A,
             alpha=alpha,
             beta=beta,
             W_a=self.w_a,
-            hard_rows=hard_rows,
         )
-        sol = self.backend.solve(self.qp)
-        diag.solver_flag = sol.exit_flag
-        diag.solve_time = sol.solve_time
-        diag.qp_iterations = sol.iterations
+        sol = self.backend.solve(qp)
+        diag[_SOLVER_FLAG] = sol.exit_flag
+        diag[_SOLVE_TIME] = sol.solve_time
+        diag[_ITERATIONS] = sol.iterations
         if sol.status != OK:
             return self._failed(sol.status, sol.reason, diag, t0, nz, results)
-        if not np.all(np.isfinite(sol.z)):
+        if not all_finite(sol.z):
             return self._failed(FAILED, f"{self.backend.name}: non-finite solution", diag, t0, nz, results)
-        diag.eom_residual = self.qp.eom_residual(sol.z)
-        diag.tick_time = time.perf_counter() - t0
-        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag[:], results)
+        diag[_EOM_RESIDUAL] = qp.eom_residual(sol.z)
+        diag[_TICK_TIME] = time.perf_counter() - t0
+        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag, results)
 
     def describe(self, status: int, flag: float) -> str:
         """A failure's reason from its status code and the solver's exit flag."""
@@ -166,8 +218,8 @@ class ReactiveLaw:
         )
 
     def _failed(self, status, reason, diag, t0, nz, results) -> StepResult:
-        diag.status = status
-        diag.tick_time = time.perf_counter() - t0
+        diag[_STATUS] = status
+        diag[_TICK_TIME] = time.perf_counter() - t0
         n = self.robot.n
         nan = np.full(nz, np.nan)
-        return StepResult(nan[n:], nan[:n], status, reason, diag[:], results)
+        return StepResult(nan[n:], nan[:n], status, reason, diag, results)

@@ -21,8 +21,6 @@ from drake_cable.config.controller import SOLVERS
 from drake_cable.control.diagnostics import FAILED, INFEASIBLE, OK
 from drake_cable.control.qp import ReactiveQP
 
-_BIG = 1e30  # daqp's infinity
-
 
 @dataclass
 class QPSolution:
@@ -57,25 +55,12 @@ class DaqpBackend:
         self._settings = settings
 
     def solve(self, qp: ReactiveQP, warm_start: np.ndarray | None = None) -> QPSolution:
-        active = qp.active
-        if active.any():
-            A = np.vstack([qp.A_eq, qp.A_in[active]])
-            upper = np.concatenate([qp.ub, qp.b_eq, np.minimum(qp.ub_in[active], _BIG)])
-            lower = np.concatenate([qp.lb, qp.b_eq, np.maximum(qp.lb_in[active], -_BIG)])
-            sense = np.zeros(qp.nz + qp.n + int(active.sum()), dtype=np.int32)
-        else:
-            A = qp.A_eq
-            upper = np.concatenate([qp.ub, qp.b_eq])
-            lower = np.concatenate([qp.lb, qp.b_eq])
-            sense = np.zeros(qp.nz + qp.n, dtype=np.int32)
-        np.clip(upper, -_BIG, _BIG, out=upper)
-        np.clip(lower, -_BIG, _BIG, out=lower)
-        sense[qp.nz : qp.nz + qp.n] = 5
+        H, f, A, upper, lower, sense = qp.daqp_arrays()
         t0 = time.perf_counter()
-        x, _, flag, info = self._solve(qp.H, qp.c, A, upper, lower, sense, **self._settings)
+        x, _, flag, info = self._solve(H, f, A, upper, lower, sense, **self._settings)
         elapsed = time.perf_counter() - t0
         if flag in (1, 2):
-            return QPSolution(np.asarray(x), OK, "", elapsed, int(info["iterations"]), int(flag))
+            return QPSolution(x, OK, "", elapsed, info["iterations"], flag)
         status = INFEASIBLE if flag == -1 else FAILED
         reason = f"daqp: {self._MESSAGES.get(flag, 'exit flag')} ({flag})"
         return QPSolution(np.full(qp.nz, np.nan), status, reason, elapsed, int(info["iterations"]), int(flag))

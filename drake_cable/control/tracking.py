@@ -25,8 +25,9 @@ projection, exact to first order about the identity).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from drake_cable.kernels.tracking import inverse_gram
+from drake_cable.kernels.tracking import tracking_target as _tracking_target
 from drake_cable.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
 
 
@@ -71,49 +72,11 @@ def commanded_acceleration(terms, reference: np.ndarray, kp: np.ndarray, kd: np.
     return xdd_d - terms.Jdot_v + kd * e_dot + kp * e, e
 
 
-@njit(cache=True)
-def _inverse_gram(J, w_inv):
-    """(J W⁻¹, (J W⁻¹ Jᵀ)⁻¹): the inverse by Cholesky, a pseudo-inverse if J loses rank."""
-    JWi = J * w_inv
-    G = JWi @ J.T
-    r = G.shape[0]
-    singular = False
-    Lc = np.zeros((r, r))
-    for i in range(r):  # Cholesky with a relative pivot test (no exception on singular G)
-        for j in range(i + 1):
-            acc = G[i, j]
-            for k in range(j):
-                acc -= Lc[i, k] * Lc[j, k]
-            if i == j:
-                if acc <= 1e-14 * G[i, i] or acc <= 0.0:
-                    singular = True
-                    break
-                Lc[i, i] = np.sqrt(acc)
-            else:
-                Lc[i, j] = acc / Lc[j, j]
-        if singular:
-            break
-    if singular:
-        return JWi, np.linalg.pinv(G, rcond=1e-12)
-    inv_L = np.linalg.inv(Lc)
-    return JWi, inv_L.T @ inv_L
-
-
 def weighted_pseudoinverse(J: np.ndarray, w_inv: np.ndarray) -> np.ndarray:
     """J_W⁺ = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹ for diagonal W = diag(1/w_inv); a pseudo-inverse replaces the
     inverse where JW⁻¹Jᵀ is singular (J loses rank)."""
-    JWi, Ginv = _inverse_gram(np.ascontiguousarray(J), w_inv)
+    JWi, Ginv = inverse_gram(np.ascontiguousarray(J), w_inv)
     return JWi.T @ Ginv
-
-
-@njit(cache=True)
-def _tracking_target(J, b, w_inv, d):
-    JWi, G_inv = _inverse_gram(J, w_inv)
-    Ginv = np.ascontiguousarray(G_inv)
-    JWt = np.ascontiguousarray(JWi.T)
-    base = JWt @ (Ginv @ b)
-    Dbase = d * base
-    return base + Dbase - JWt @ (Ginv @ (J @ Dbase))
 
 
 def tracking_target(J: np.ndarray, b: np.ndarray, w_inv: np.ndarray, d: np.ndarray) -> np.ndarray:

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from drake_cable.model.cables import cable_geometry, cable_jacobian_rows
-from drake_cable.model.kinematics import body_poses, cable_point_jacobians, joint_kinematics
+from drake_cable.kernels.cables import cable_geometry, cable_jacobian_rows
+from drake_cable.kernels.kinematics import body_poses, cable_point_jacobians, joint_kinematics
 
 __all__ = ["ArmPhysics", "ArmSample", "ArmState", "winch_tensions"]
 

@@ -21,11 +21,9 @@ from functools import cached_property
 
 import numpy as np
 
+from drake_cable.kernels.cables import BODY_POINT, PULLEY_POINT, WORLD_POINT  # point kinds, re-exported
 from drake_cable.model.kinematic_tree import KinematicTree
 from drake_cable.model.schema import WORLD, RobotSpec
-
-#: Point kinds (``CableTables.point_kind``).
-WORLD_POINT, BODY_POINT, PULLEY_POINT = 0, 1, 2
 
 
 def _frozen(values, dtype, shape=None) -> np.ndarray:

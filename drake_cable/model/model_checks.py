@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 
 from drake_cable.errors import ModelError
+from drake_cable.kernels.swivel_pulley import pulley_clearance
 from drake_cable.model.cable_tables import PULLEY_POINT, CableTables
 from drake_cable.model.schema import RobotSpec
-from drake_cable.model.swivel_pulley import pulley_clearance
 
 #: A segment shorter than this [m] at q_initial has zero length; likewise the clearances of a
 #: swivel pulley's next attachment from the swivel axis and from the pulley.

@@ -7,8 +7,9 @@ translational Jacobians; its orientation rows are the **world angular velocity**
 ω_x (roll row), ω_y (pitch row), ω_z (yaw row), not angle rates, and J̇q̇ likewise (bias
 translational and angular accelerations). Column order is the model's (v = q̇).
 
-Two evaluations of the same quantities: :meth:`OperationalSpace.compiled` from the compiled
-joint-tree kinematics (every control tick), and the ``from_plant`` methods from a Drake plant
+Two evaluations of the same quantities: the compiled joint-tree kinematics of every control
+tick (:func:`drake_cable.kernels.tick.tick_kinematics` with
+:attr:`OperationalSpace.kernel_arguments`), and the ``from_plant`` methods from a Drake plant
 context (single queries, and the tests' oracle).
 """
 
@@ -18,7 +19,6 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_cable.model.kinematic_tree import KinematicTree
-from drake_cable.model.kinematics import angular_jacobian_and_bias, point_bias, point_jacobian
 from drake_cable.model.plant import PlantInfo
 from drake_cable.model.schema import ANGLES, OperationalSpaceSpec
 from drake_cable.rotations import rotation_to_rpy
@@ -73,62 +73,24 @@ class OperationalSpace:
         self._point_bodies = [info.bodies[pt.body] for pt in spec.points]
         self._orientation_body = info.bodies[spec.body]
         self._world = info.plant.world_frame()
-        single = len(spec.points) == 1 and (self.is_pose or not spec.angles)
-        self._single_point = (
-            (
-                self._point_joint[0],
-                self._offset_columns[0][:, 0],
-                self._point_on_path[0],
-                self.point_rows[0],
-                self.is_pose,
-                self._rotation,
-                self._tree.revolute,
-                self._tree.ancestor_or_self,
-            )
-            if single
-            else None
-        )
-
-    # ------------------------------------------------------------------ compiled kinematics
-
-    def compiled(self, R, p, a, o, v) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
-        """(x, J, J̇q̇, R_WF or None) from the compiled joint kinematics (R, p, a, o) at velocity v."""
-        fast = self._single_point
-        if fast is not None:  # one point (position, or the full pose): every control tick
-            k, offset, on_path, rows, pose, rotation, revolute, ancestor = fast
-            Rb = R[k]
-            point = Rb @ offset + p[k]
-            Jt = point_jacobian(point, a, o, revolute, on_path)
-            bias_t = point_bias(Jt, v, a, revolute, on_path, ancestor)
-            if not pose:
-                return point[rows], Jt[rows], bias_t[rows], None
-            Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, on_path, ancestor)
-            R_op = Rb if rotation is None else Rb @ rotation
-            x = np.concatenate([point, rotation_to_rpy(R_op)])
-            return x, np.vstack([Jt, Jw]), np.concatenate([bias_t, bias_w]), R_op
-        tree = self._tree
-        revolute, ancestor = tree.revolute, tree.ancestor_or_self
         n = tree.n
-        x, J, Jdot_v = np.empty(self.r), np.empty((self.r, n)), np.empty(self.r)
-        row = 0
-        for k, offset, on_path, rows in zip(
-            self._point_joint, self._offsets, self._point_on_path, self.point_rows
-        ):
-            point = R[k] @ offset + p[k]
-            Jt = point_jacobian(point, a, o, revolute, on_path)
-            bias_t = point_bias(Jt, v, a, revolute, on_path, ancestor)
-            end = row + len(rows)
-            x[row:end], J[row:end], Jdot_v[row:end] = point[rows], Jt[rows], bias_t[rows]
-            row = end
-        R_op = None
-        if self.has_orientation:
-            k = self._orientation_joint
-            R_op = R[k] if self._rotation is None else R[k] @ self._rotation
-            Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, self._orientation_on_path, ancestor)
-            axes = self.orientation_axes
-            x[row:] = rotation_to_rpy(R_op)[axes]
-            J[row:], Jdot_v[row:] = Jw[axes], bias_w[axes]
-        return x, J, Jdot_v, R_op
+        row_point = [i for i, rows in enumerate(self.point_rows) for _ in rows]
+        #: The arguments of :func:`drake_cable.kernels.tick.tick_kinematics` for this space:
+        #: per point its joint, offset and path to the world; per point row its point and axis;
+        #: the oriented frame's joint, path, fixed rotation (and whether there is one) and the
+        #: angle of each orientation row (empty: no orientation rows).
+        self.kernel_arguments = (
+            np.array(self._point_joint, dtype=np.int64),
+            np.array(self._offsets, dtype=float).reshape(-1, 3),
+            np.array(self._point_on_path, dtype=np.bool_).reshape(-1, n),
+            np.array(row_point, dtype=np.int64),
+            np.concatenate(self.point_rows + [np.zeros(0, dtype=int)]).astype(np.int64),
+            int(self._orientation_joint),
+            self._orientation_on_path.copy(),
+            np.eye(3) if self._rotation is None else np.array(self._rotation, dtype=float),
+            self._rotation is not None,
+            self.orientation_axes.astype(np.int64) if self.has_orientation else np.zeros(0, dtype=np.int64),
+        )
 
     # ------------------------------------------------------------------ Drake plant
 

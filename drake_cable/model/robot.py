@@ -22,23 +22,13 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_cable.model.cable_derivatives import cable_jacobian_derivative
+from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
+from drake_cable.kernels.cables import cable_generalized_forces_at
+from drake_cable.kernels.kinematics import body_poses, joint_kinematics, point_jacobian
+from drake_cable.kernels.tick import tick_kinematics
 from drake_cable.model.cable_tables import build_cable_tables
-from drake_cable.model.cables import (
-    CableRouting,
-    CableState,
-    cable_generalized_forces_at,
-    cable_geometry,
-    cable_jacobian_rows,
-)
+from drake_cable.model.cables import CableRouting, CableState
 from drake_cable.model.kinematic_tree import build_kinematic_tree
-from drake_cable.model.kinematics import (
-    body_poses,
-    cable_point_jacobians,
-    joint_kinematics,
-    point_jacobian,
-    segment_points,
-)
 from drake_cable.model.loader import load_spec
 from drake_cable.model.model_checks import check_cable_geometry, check_mass_matrix
 from drake_cable.model.model_library import resolve_model_path
@@ -123,6 +113,25 @@ class CableRobot:
         self._segment_bodies = [self.info.bodies[b.name] for b in segment_bodies]
         self._segment_points = np.array([b.segment for b in segment_bodies]).reshape(-1, 2, 3)
         self._segment_joint = np.array([tree.joint_of(b.name) for b in segment_bodies], dtype=np.int64)
+        # the arguments of tick_kinematics after (q, v), up to its link segments
+        self._tick_static = (
+            *self._tree_arguments,
+            self._kernel_tree.revolute,
+            self._kernel_tree.ancestor_or_self,
+            tables.kernel.group_joint,
+            tables.kernel.group_on_path,
+            *tables.geometry_arguments[:-1],
+            self._A,
+            *self.operational_space.kernel_arguments,
+            self._segment_joint,
+            np.ascontiguousarray(self._segment_points, dtype=float),
+        )
+        self._drake_index = (
+            np.asarray(self.info.q_index, dtype=np.int64),
+            np.asarray(self.info.v_index, dtype=np.int64),
+        )
+        self._x_drake = np.zeros(2 * self.n)  # the tick's state in Drake's order
+        self._no_rotation = np.eye(3)  # R_op's place for spaces without orientation rows
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
         check_mass_matrix(spec, self.coordinate_names, self.mass_matrix(self.q_initial))
@@ -289,55 +298,87 @@ class CableRobot:
         return self._cols(J).reshape(len(pts), 3, self.n)
 
     def tick_terms(self, q, v, *, link_segments: bool = True) -> TickTerms:
-        """Every term of one control tick at (q, v): M, C, G from the plant (one context
-        update), the kinematics (cables, operational space, segments) from the compiled
-        joint-tree kinematics."""
-        self.set_state(q, v)
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
+        """Every term of one control tick at (q, v), in fresh arrays: M, C, G from the plant (one
+        context update), the kinematics (cables, operational space, segments) from the compiled
+        joint-tree kinematics (:func:`drake_cable.kernels.tick.tick_kinematics`)."""
+        q = self._check("q", q, self.n)
+        v = self._check("v", v, self.n)
+        return self.update_tick_terms(self.tick_workspace(link_segments=link_segments), q, v)
+
+    def tick_workspace(self, *, link_segments: bool = True) -> TickTerms:
+        """A :class:`TickTerms` whose arrays :meth:`update_tick_terms` overwrites at every tick
+        (``link_segments=False``: no body segments, ``link_segments`` stays empty)."""
+        n, m, r = self.n, self.m, self.r
+        t = self._kernel_tables
+        N, S = len(t.point_kind), len(t.segment_start)
+        k = len(self._segment_joint) if link_segments else 0
+        has_R = self.operational_space.has_orientation
+        terms = TickTerms(
+            q=np.zeros(n),
+            v=np.zeros(n),
+            M=np.zeros((n, n)),
+            C=np.zeros(n),
+            G=np.zeros(n),
+            L=np.zeros((m, n)),
+            lengths=np.zeros(m),
+            B=np.zeros((n, m + self.p)),
+            x=np.zeros(r),
+            J=np.zeros((r, n)),
+            Jdot_v=np.zeros(r),
+            R=np.eye(3) if has_R else None,
+            cable_segments=np.zeros((S, 2, 3)),
+            segment_cable=t.segment_cable,
+            cable_points=np.zeros((N, 3)),
+            cable_point_jacobians=np.zeros((N, 3, n)),
+            link_segments=np.zeros((k, 2, 3)),
+            joint_axes=np.zeros((n, 3)),
+            joint_points=np.zeros((n, 3)),
+        )
+        return terms
+
+    def update_tick_terms(self, terms: TickTerms, q: np.ndarray, v: np.ndarray) -> TickTerms:
+        """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
+        it: one compiled call for the kinematics, then M, C, G from one plant context update.
+        ``q`` and ``v`` must be float arrays of shape (n,) (no checks: the control tick's path)."""
+        terms.q = q
+        terms.v = v
+        x_drake = self._x_drake
+        tick_kinematics(
+            q,
+            v,
+            *self._tick_static,
+            len(terms.link_segments) > 0,
+            *self._drake_index,
+            x_drake,
+            terms.cable_points,
+            terms.lengths,
+            terms.cable_point_jacobians,
+            terms.L,
+            terms.B,
+            terms.x,
+            terms.J,
+            terms.Jdot_v,
+            self._no_rotation if terms.R is None else terms.R,
+            terms.cable_segments,
+            terms.link_segments,
+            terms.joint_axes,
+            terms.joint_points,
+        )
         ctx = self._ctx
         plant = self.plant
+        plant.SetPositionsAndVelocities(ctx, x_drake)
+        self._q_key = self._v_key = None
         M = plant.CalcMassMatrix(ctx)
-        if not self.info.identity:
-            M = M[np.ix_(self.info.v_index, self.info.v_index)]
-        C = self._vec(plant.CalcBiasTerm(ctx))
-        G = -self._vec(plant.CalcGravityGeneralizedForces(ctx))
-        R, p, a, o = self.joint_kinematics(q)
-        t = self._kernel_tables
-        revolute = self._kernel_tree.revolute
-        P, u, _, lengths = cable_geometry(body_poses(R, p, t.group_joint), *t.geometry_arguments)
-        Jp = cable_point_jacobians(P, t.point_group, t.group_on_path, a, o, revolute)
-        L = cable_jacobian_rows(u, Jp, t.segment_start, t.segment_end, t.segment_cable, self.m)
-        B = np.empty((self.n, self.m + self.p))
-        B[:, : self.m] = -L.T
-        B[:, self.m :] = self._A
-        x, J, Jdot_v, R_op = self.operational_space.compiled(R, p, a, o, v)
-        segments = (
-            segment_points(R, p, self._segment_joint, self._segment_points)
-            if link_segments and len(self._segment_joint)
-            else np.zeros((0, 2, 3))
-        )
-        return TickTerms(
-            q=q,
-            v=v,
-            M=M,
-            C=C,
-            G=G,
-            L=L,
-            lengths=lengths,
-            B=B,
-            x=x,
-            J=J,
-            Jdot_v=Jdot_v,
-            R=R_op,
-            cable_segments=np.stack([P[t.segment_start], P[t.segment_end]], axis=1),
-            segment_cable=t.segment_cable,
-            cable_points=P,
-            cable_point_jacobians=Jp,
-            link_segments=segments,
-            joint_axes=a,
-            joint_points=o,
-        )
+        if self.info.identity:
+            terms.M = M
+            terms.C = plant.CalcBiasTerm(ctx)
+            terms.G = -plant.CalcGravityGeneralizedForces(ctx)
+        else:
+            index = self.info.v_index
+            terms.M = M[np.ix_(index, index)]
+            terms.C = plant.CalcBiasTerm(ctx)[index]
+            terms.G = -plant.CalcGravityGeneralizedForces(ctx)[index]
+        return terms
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
         """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see

@@ -25,7 +25,6 @@ mode (``drake-cable bench model``, ``plant_step_*``), so it is the default.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
@@ -33,33 +32,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_cable.config.checks import one_of
 from drake_cable.config.simulation import FORCE_MODES
-from drake_cable.model.cables import cable_generalized_forces_at, cable_wrenches_at
+from drake_cable.kernels.actuation import applied_generalized_forces
+from drake_cable.kernels.cables import cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
 _ZERO3 = np.zeros(3)
-
-
-@njit(cache=True)
-def _applied_generalized_forces(
-    x, q_index, v_index, actuated_v, m, a, with_cables, tree, group_joint, group_on_path, tables
-):
-    """(nv,) generalized force in Drake's velocity order from the plant state x (Drake order)
-    and a = [f; τ] (model order): −Lᵀf if ``with_cables`` (model coordinate i is Drake position
-    q_index[i] and velocity v_index[i]), plus the finite efforts τ_k on Drake velocities
-    actuated_v[k]. ``tree`` is ``KinematicTree.kernel_arguments``, ``tables``
-    ``CableTables.geometry_arguments``."""
-    gen = np.zeros(v_index.shape[0])
-    if with_cables:
-        q = np.empty(q_index.shape[0])
-        for i in range(q_index.shape[0]):
-            q[i] = x[q_index[i]]
-        cable = cable_generalized_forces_at(q, tree, group_joint, group_on_path, tables, a[:m])
-        for i in range(v_index.shape[0]):
-            gen[v_index[i]] += cable[i]
-    for k in range(actuated_v.shape[0]):
-        if np.isfinite(a[m + k]):
-            gen[actuated_v[k]] += a[m + k]
-    return gen
 
 
 class CableActuation(LeafSystem):
@@ -128,7 +105,7 @@ class CableActuation(LeafSystem):
 
     def _calc_generalized(self, context, output) -> None:
         with_cables = self._with_cables
-        gen = _applied_generalized_forces(
+        finite = applied_generalized_forces(
             self._state.Eval(context) if with_cables else self._no_state,
             self._q_index_all,
             self._v_index,
@@ -140,10 +117,10 @@ class CableActuation(LeafSystem):
             self._group_joint,
             self._group_on_path,
             self._tables,
+            output.get_mutable_value(),  # written in place
         )
-        if not np.all(np.isfinite(gen)):
+        if not finite:
             self._raise_undefined(context)
-        output.SetFromVector(gen)
 
     def _raise_undefined(self, context) -> None:
         """Non-finite cable forces come from a non-finite plant state (the simulation diverged)

@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drake_cable.model.cable_tables import BODY_POINT, PULLEY_POINT
-from drake_cable.model.swivel_pulley import pulley_exit_jacobian
+from drake_cable.kernels.cables import BODY_POINT, PULLEY_POINT
+from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
 
 
 @njit(cache=True)

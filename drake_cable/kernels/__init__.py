@@ -1,0 +1,19 @@
+"""Compiled numerical kernels (numba, ``cache=True``): the hot arithmetic of a control tick and
+of the cable force system, free of Drake and of the project's other layers.
+
+Every module here imports only numpy, numba, math and other modules of this package, so that
+the kernels can be compiled ahead, at install time, without Drake
+(:mod:`drake_cable.kernels.ahead`; ``tests/test_kernels_ahead.py`` checks that a run needs no
+other specialisation). The callers (the robot model, the control tick, the LeafSystems) own the
+data and pass preallocated arrays; the kernels write into them, so one tick makes a handful of
+compiled calls and allocates little.
+
+Modules: :mod:`~drake_cable.kernels.kinematics` (joint tree, point Jacobians and biases),
+:mod:`~drake_cable.kernels.swivel_pulley`, :mod:`~drake_cable.kernels.cables` (geometry, L,
+wrenches and generalized forces), :mod:`~drake_cable.kernels.cable_derivatives` (∂L/∂q),
+:mod:`~drake_cable.kernels.tick` (every kinematic term of one tick in one call),
+:mod:`~drake_cable.kernels.rotations`, :mod:`~drake_cable.kernels.tracking`,
+:mod:`~drake_cable.kernels.segments`, :mod:`~drake_cable.kernels.avoidance` (manipulability,
+interference, joint limits), :mod:`~drake_cable.kernels.qp` (the reactive QP's arrays) and
+:mod:`~drake_cable.kernels.actuation` (the cable force system's output).
+"""

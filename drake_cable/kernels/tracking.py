@@ -1,0 +1,97 @@
+"""Compiled operational-space tracking (TCST 2023 §IV): the tracking error with the
+rotation-vector orientation rows, the PD operational acceleration b and the tracking target
+q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b (see :mod:`drake_cable.control.tracking`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from drake_cable.kernels.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
+
+#: ``mode`` of :func:`tracking_error_into`: no orientation rows, a full pose, a subset of angles.
+PLAIN, POSE, SUBSET = 0, 1, 2
+
+
+@njit(cache=True)
+def inverse_gram(J, w_inv):
+    """(J W⁻¹, (J W⁻¹ Jᵀ)⁻¹): the inverse by Cholesky, a pseudo-inverse if J loses rank."""
+    JWi = J * w_inv
+    G = JWi @ J.T
+    r = G.shape[0]
+    singular = False
+    Lc = np.zeros((r, r))
+    for i in range(r):  # Cholesky with a relative pivot test (no exception on singular G)
+        for j in range(i + 1):
+            acc = G[i, j]
+            for k in range(j):
+                acc -= Lc[i, k] * Lc[j, k]
+            if i == j:
+                if acc <= 1e-14 * G[i, i] or acc <= 0.0:
+                    singular = True
+                    break
+                Lc[i, i] = np.sqrt(acc)
+            else:
+                Lc[i, j] = acc / Lc[j, j]
+        if singular:
+            break
+    if singular:
+        return JWi, np.linalg.pinv(G, rcond=1e-12)
+    inv_L = np.linalg.inv(Lc)
+    return JWi, inv_L.T @ inv_L
+
+
+@njit(cache=True)
+def tracking_target(J, b, w_inv, d):
+    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b, D = diag(d) (J, b, w_inv, d contiguous)."""
+    JWi, G_inv = inverse_gram(J, w_inv)
+    Ginv = np.ascontiguousarray(G_inv)
+    JWt = np.ascontiguousarray(JWi.T)
+    base = JWt @ (Ginv @ b)
+    Dbase = d * base
+    return base + Dbase - JWt @ (Ginv @ (J @ Dbase))
+
+
+@njit(cache=True)
+def tracking_error_into(x, R, x_d, mode, rows, axes, e):
+    """Write e = x_d − x into ``e`` (r,), the orientation rows as rotation vectors: ``mode``
+    POSE (rows 3-5 are roll, pitch, yaw of R) or SUBSET (x's rows ``rows`` are the angles
+    ``axes``, 0 roll, 1 pitch, 2 yaw); R (3, 3) is the oriented frame's world orientation."""
+    r = x.shape[0]
+    if mode == POSE:
+        for i in range(3):
+            e[i] = x_d[i] - x[i]
+        e[3:6] = rotation_error(rpy_to_rotation(x_d[3], x_d[4], x_d[5]), R)
+        return
+    for i in range(r):
+        e[i] = x_d[i] - x[i]
+    if mode == SUBSET and rows.shape[0] > 0:
+        angles = np.empty(3)
+        rotation_to_rpy(R, angles)
+        for k in range(rows.shape[0]):
+            angles[axes[k]] = x_d[rows[k]]
+        err = rotation_error(rpy_to_rotation(angles[0], angles[1], angles[2]), R)
+        for k in range(rows.shape[0]):
+            e[rows[k]] = err[axes[k]]
+
+
+@njit(cache=True)
+def track(x, R, J, Jdot_v, v, reference, kp, kd, mode, rows, axes, position_rows, w_inv, d, e, b, qdd_T):
+    """One tick's tracking: e (into ``e``), b = ẍ_d − J̇q̇ + K_d ė + K_p e (into ``b``) and q̈_T
+    (into ``qdd_T``). Returns (‖e_p‖, ‖e_o‖) of the position rows and the orientation rows
+    ``rows`` (NaN without orientation rows)."""
+    r = kp.shape[0]
+    tracking_error_into(x, R, reference[:r], mode, rows, axes, e)
+    e_dot = reference[r : 2 * r] - J @ v
+    b[:] = reference[2 * r :] - Jdot_v + kd * e_dot + kp * e
+    qdd_T[:] = tracking_target(J, b, w_inv, d)
+    ep = e[position_rows]
+    err_p = math.sqrt(np.dot(ep, ep))
+    err_o = np.nan
+    if rows.shape[0] > 0:
+        eo = e[rows]
+        err_o = math.sqrt(np.dot(eo, eo))
+    return err_p, err_o
