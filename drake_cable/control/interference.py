@@ -20,7 +20,7 @@ The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 import numpy as np
 
 from drake_cable.config.controller import InterferenceSettings
-from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
+from drake_cable.control.avoidance import AvoidanceResult
 from drake_cable.kernels import avoidance as kernels
 
 
@@ -62,11 +62,39 @@ class InterferenceAvoidance:
         self._link_names = names
         t = robot.cable_tables.kernel
         tree = robot.kinematic_tree.kernel
-        self._points = (t.segment_start, t.segment_end)
-        self._slots = (t.point_kind, t.slot_next, t.slot_F, t.slot_axis, t.slot_radius)
-        self._segment_joint = np.array([tree.joint_of(b) for b in names], dtype=np.int64)
-        self._tree = (tree.revolute, tree.ancestor_or_self)
-        self._caspr = form == "caspr"
+        k = self.n_pairs
+        n = robot.n
+        self._data = kernels.InterferenceData(
+            self._cable_seg,
+            self._cable_link,
+            self._pair_a,
+            self._pair_b,
+            t.segment_start,
+            t.segment_end,
+            t.point_kind,
+            t.slot_next,
+            t.slot_F,
+            t.slot_axis,
+            t.slot_radius,
+            np.array([tree.joint_of(b) for b in names], dtype=np.int64),
+            tree.revolute,
+            tree.ancestor_or_self,
+            float(settings.buffer),
+            float(settings.lambda_w),
+            settings.hard_limit is not None,
+            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
+            float(settings.hard_band),
+            float(settings.k1),
+            float(period),
+            form == "caspr",
+            *(np.zeros((k, 3)) for _ in range(4)),
+            np.zeros(k),
+            np.zeros(k),
+            np.zeros(k),
+            np.zeros((3, n)),
+            np.zeros((3, n)),
+            np.zeros((3, n)),
+        )
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
@@ -78,49 +106,28 @@ class InterferenceAvoidance:
         return f"{self._link_names[self._pair_a[i]]} - {self._link_names[self._pair_b[i]]}"
 
     def distances(self, cable_segments: np.ndarray, link_segments: np.ndarray):
-        """(δ (n_pairs,), s, t) for the current segments."""
+        """(δ (n_pairs,), s, t) for the given segments (fresh arrays)."""
         return kernels.pair_distances(cable_segments, link_segments, *self._pairs)
 
     def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
         """∇δ of pair ``index`` at its closest-point parameters (module docstring)."""
-        return kernels.pair_gradient(
-            index,
-            s,
-            t,
-            terms.cable_segments,
-            terms.link_segments,
-            *self._pairs,
-            *self._points,
-            terms.cable_points,
-            terms.cable_point_jacobians,
-            *self._slots,
-            self._segment_joint,
-            terms.joint_axes,
-            terms.joint_points,
-            *self._tree,
-        )
+        return kernels.pair_gradient(self._data, terms.buffers, index, s, t)
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
         hard row is active (else zeros)."""
         st = self.settings
-        dist, s, t = self.distances(terms.cable_segments, terms.link_segments)
-        i = int(np.argmin(dist))
-        h = float(dist[i])
-        hard = hard_row_active(h, st.hard_limit, st.hard_band)
-        weight = sigmoid_weight(h, st.buffer, st.lambda_w)
-        if hard or (need_gradient and weight > 0.0):
-            grad = self._gradient(terms, i, s[i], t[i])
-        else:
-            grad = np.zeros(self.robot.n)
+        h, i, weight, hard, grad, qdd = kernels.interference(
+            self._data, terms.buffers, terms.v, need_gradient
+        )
         return AvoidanceResult(
             name=self.name,
             h=h,
             gradient=grad,
             weight=weight,
-            qdd=kernels.avoiding_acceleration(grad, terms.v, float(st.k1), self.period, self._caspr),
+            qdd=qdd,
             hard_active=hard,
             epsilon=st.epsilon,
             diagnostics={"delta_min": h, "interference_weight": weight},
-            detail={"pair": i, "distances": dist},
+            detail={"pair": int(i)},
         )

@@ -36,6 +36,8 @@ class JointLimitAvoidance:
         self.q_max = robot.q_max[coords]
         self.n = robot.n
         self._caspr = form == "caspr"
+        self._k1 = float(settings.k1)
+        self.period = float(period)
 
     def margin(self, q: np.ndarray) -> tuple[float, int, float]:
         """(h, worst coordinate, gradient sign) at q."""
@@ -43,20 +45,19 @@ class JointLimitAvoidance:
         return float(h), int(j), float(sign)
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
-        """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
-        hard row is active (else zeros)."""
+        """h, ∇h, weight, q̈_a and hard row at this tick (∇h = ±e_j is always known)."""
         s = self.settings
-        h, j, sign = self.margin(terms.q)
-        grad = np.zeros(self.n)
-        grad[j] = sign
+        h, j, grad, qdd = kernels.joint_limits(
+            terms.q, terms.v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
+        )
         return AvoidanceResult(
             name=self.name,
             h=h,
             gradient=grad,
             weight=sigmoid_weight(h, s.buffer, s.lambda_w),
-            qdd=kernels.avoiding_acceleration(grad, terms.v, float(s.k1), self.period, self._caspr),
+            qdd=qdd,
             hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
             epsilon=s.epsilon,
             diagnostics={"joint_limit_margin": h},
-            detail={"coordinate": j},
+            detail={"coordinate": int(j)},
         )

@@ -48,11 +48,25 @@ class ManipulabilityAvoidance:
             )
         t = robot.cable_tables.kernel
         tree = robot.kinematic_tree.kernel
-        self._tables = (t.point_kind, t.point_group, t.slot_next, t.slot_F, t.slot_axis, t.slot_radius)
-        self._paths = (t.group_on_path,)
-        self._tree = (tree.revolute, tree.ancestor_or_self)
-        self._segments = (t.segment_start, t.segment_end, t.segment_cable, robot.m)
-        self._caspr = form == "caspr"
+        self._data = kernels.ManipulabilityData(
+            t.point_kind,
+            t.point_group,
+            t.slot_next,
+            t.slot_F,
+            t.slot_axis,
+            t.slot_radius,
+            t.group_on_path,
+            tree.revolute,
+            tree.ancestor_or_self,
+            t.segment_start,
+            t.segment_end,
+            t.segment_cable,
+            self.columns,
+            float(settings.k1),
+            float(period),
+            form == "caspr",
+            np.zeros((robot.m, len(self.columns))),
+        )
 
     def value(self, L: np.ndarray) -> float:
         """K from a full (m, n) cable Jacobian."""
@@ -60,36 +74,23 @@ class ManipulabilityAvoidance:
 
     def value_and_gradient(self, terms) -> tuple[float, np.ndarray]:
         """K and the analytic ∇K at the tick's state (∂L/∂q from the tick's points and Jacobians)."""
-        K, grad = kernels.dexterity_with_gradient(
-            terms.cable_points,
-            terms.cable_point_jacobians,
-            *self._tables,
-            *self._paths,
-            terms.joint_axes,
-            *self._tree,
-            *self._segments,
-            terms.L,
-            self.columns,
-        )
+        K, grad, _ = kernels.manipulability(self._data, terms.buffers, terms.v, True)
         return float(K), grad
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
-        hard row is active (else zeros)."""
+        hard row is possible (else zeros)."""
         s = self.settings
-        hard_possible = s.hard_limit is not None
-        if need_gradient or hard_possible:
-            K, grad = self.value_and_gradient(terms)
-        else:
-            K, grad = self.value(terms.L), np.zeros(self.robot.n)
-        hard = hard_row_active(K, s.hard_limit, s.hard_band)
+        K, grad, qdd = kernels.manipulability(
+            self._data, terms.buffers, terms.v, need_gradient or s.hard_limit is not None
+        )
         return AvoidanceResult(
             name=self.name,
             h=K,
             gradient=grad,
             weight=1.0,
-            qdd=kernels.avoiding_acceleration(grad, terms.v, float(s.k1), self.period, self._caspr),
-            hard_active=hard,
+            qdd=qdd,
+            hard_active=hard_row_active(K, s.hard_limit, s.hard_band),
             epsilon=s.epsilon,
             diagnostics={"manipulability": K},
             detail={},

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.solvers import MathematicalProgram
 
-from drake_cable.kernels.qp import assemble, eom_residual
+from drake_cable.kernels.qp import QPArrays, assemble, eom_residual, solution_check
 
 
 class ReactiveQP:
@@ -58,6 +58,24 @@ class ReactiveQP:
         self._upper = np.zeros(nz + n + max_hard_rows)
         self._lower = np.zeros(nz + n + max_hard_rows)
         self._sense = np.zeros(nz + n + max_hard_rows, dtype=np.int32)
+        self._arrays = QPArrays(
+            self.H,
+            self.c,
+            self.A_eq,
+            self.b_eq,
+            self.lb,
+            self.ub,
+            self.A_in,
+            self.lb_in,
+            self.ub_in,
+            self.active,
+            self.hard_A,
+            self.hard_lower,
+            self._A_daqp,
+            self._upper,
+            self._lower,
+            self._sense,
+        )
         # The program: built once, bindings kept and updated in place.
         self.program = MathematicalProgram()
         self.z = self.program.NewContinuousVariables(nz, "z")
@@ -90,6 +108,7 @@ class ReactiveQP:
                 self.hard_lower[i] = lower
             self.n_active = len(hard_rows)
         assemble(
+            self._arrays,
             M,
             B,
             C,
@@ -101,23 +120,7 @@ class ReactiveQP:
             float(alpha),
             float(beta),
             W_a,
-            self.hard_A,
-            self.hard_lower,
             self.n_active,
-            self.H,
-            self.c,
-            self.A_eq,
-            self.b_eq,
-            self.lb,
-            self.ub,
-            self.A_in,
-            self.lb_in,
-            self.ub_in,
-            self.active,
-            self._A_daqp,
-            self._upper,
-            self._lower,
-            self._sense,
         )
         self._program_stale = True
 
@@ -142,6 +145,10 @@ class ReactiveQP:
     def eom_residual(self, z: np.ndarray) -> float:
         """max |M q̈ − B a + C + G| of a solution [N or N·m]."""
         return float(eom_residual(self.A_eq, self.b_eq, z))
+
+    def check_solution(self, z: np.ndarray) -> tuple[bool, float]:
+        """(every entry of z finite, :meth:`eom_residual` of z) in one call."""
+        return solution_check(self.A_eq, self.b_eq, z)
 
     def bound_violation(self, z: np.ndarray) -> float:
         """Largest violation of the bounds and active hard rows by z (0 if none)."""

@@ -37,7 +37,7 @@ from drake_cable.control.manipulability import ManipulabilityAvoidance
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
 from drake_cable.kernels.qp import all_finite
-from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track
+from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track, tracking_data
 
 __all__ = ["ReactiveLaw", "StepResult"]
 
@@ -118,16 +118,19 @@ class ReactiveLaw:
         # the tick's arrays, allocated once
         self.terms = robot.tick_workspace(link_segments=self._needs_links)
         mode = POSE if space.is_pose else (SUBSET if space.has_orientation else PLAIN)
-        self._tracking = (
+        self._qdd_T = np.zeros(robot.n)  # q̈_T, written by the tracking kernel
+        self._tracking = tracking_data(
+            self.kp,
+            self.kd,
             mode,
-            np.asarray(space.orientation_rows if space.has_orientation else [], dtype=np.int64),
-            np.asarray(space.orientation_axes if space.has_orientation else [], dtype=np.int64),
-            np.asarray(space.position_rows, dtype=np.int64),
-            np.ascontiguousarray(self.w_inv),
+            space.orientation_rows if space.has_orientation else [],
+            space.orientation_axes if space.has_orientation else [],
+            space.position_rows,
+            self.w_inv,
+            np.zeros(r),
+            np.zeros(r),
+            self._qdd_T,
         )
-        self._e = np.zeros(r)
-        self._b = np.zeros(r)
-        self._qdd_T = np.zeros(robot.n)
         self._no_rotation = np.eye(3)
 
     def step(self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray) -> StepResult:
@@ -146,25 +149,15 @@ class ReactiveLaw:
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
         terms = robot.update_tick_terms(self.terms, q, v)
-        mode, rows, axes, position_rows, w_inv = self._tracking
         err_p, err_o = track(
+            self._tracking,
             terms.x,
             self._no_rotation if terms.R is None else terms.R,
             terms.J,
             terms.Jdot_v,
             v,
             reference,
-            self.kp,
-            self.kd,
-            mode,
-            rows,
-            axes,
-            position_rows,
-            w_inv,
             d,
-            self._e,
-            self._b,
-            self._qdd_T,
         )
         diag[_TRACKING_ERROR] = err_p
         diag[_ORIENTATION_ERROR] = err_o
@@ -203,9 +196,10 @@ class ReactiveLaw:
         diag[_ITERATIONS] = sol.iterations
         if sol.status != OK:
             return self._failed(sol.status, sol.reason, diag, t0, nz, results)
-        if not all_finite(sol.z):
+        finite, residual = qp.check_solution(sol.z)
+        if not finite:
             return self._failed(FAILED, f"{self.backend.name}: non-finite solution", diag, t0, nz, results)
-        diag[_EOM_RESIDUAL] = qp.eom_residual(sol.z)
+        diag[_EOM_RESIDUAL] = residual
         diag[_TICK_TIME] = time.perf_counter() - t0
         return StepResult(sol.z[n:], sol.z[:n], OK, "", diag, results)
 

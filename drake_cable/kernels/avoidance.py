@@ -1,7 +1,12 @@
 """Compiled avoidance functions (TCST 2023 §V.C): the unilateral dexterity K and its analytic
-gradient, the closest cable-link (or link-link) pair and its distance gradient, and the joint-
-limit margin (the math behind :mod:`drake_cable.control.manipulability`,
+gradient, the closest cable-link (or link-link) pair with its distance gradient, and the
+joint-limit margin (the math behind :mod:`drake_cable.control.manipulability`,
 :mod:`drake_cable.control.interference` and :mod:`drake_cable.control.joint_limits`).
+
+Each function's tick is one call on the tick's buffers (:data:`~drake_cable.kernels.tick.TickBuffers`)
+and the function's own bundle (tables, settings and scratch, built once); it returns h, its
+weight, whether its hard row is imposed, ∇h and the avoiding acceleration
+q̈_a = (k₁ ∇hᵀ − q̇) / T_s (or k₁ (∇hᵀ − q̇) / T_s for CASPR's form).
 """
 
 from __future__ import annotations
@@ -11,11 +16,30 @@ import math
 import numpy as np
 from numba import njit
 
-from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
+from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_columns
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
-from drake_cable.kernels.kinematics import point_jacobian
-from drake_cable.kernels.segments import segment_distances
+from drake_cable.kernels.kinematics import point_jacobian_into
+from drake_cable.kernels.segments import segment_distances_into
+from drake_cable.kernels.structs import define_struct
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
+
+
+@njit(cache=True)
+def avoiding_acceleration(gradient, v, k1, period, caspr):
+    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s, or k₁ (∇hᵀ − q̇) / T_s when ``caspr``."""
+    if caspr:
+        return k1 * (gradient - v) / period
+    return (k1 * gradient - v) / period
+
+
+@njit(cache=True)
+def sigmoid_weight(h, buffer, lambda_w):
+    """w = 1 / (1 + exp(λ_w (h − ε_buf))) (0 where the exponent exceeds 700)."""
+    z = lambda_w * (h - buffer)
+    if z > 700.0:
+        return 0.0
+    return 1.0 / (1.0 + math.exp(z))
+
 
 # ---------------------------------------------------------------- manipulability
 
@@ -93,171 +117,274 @@ def dexterity_value(L, columns):
     return unilateral_dexterity(np.ascontiguousarray(L[:, columns]))
 
 
+#: A manipulability function's bundle: the cable routing and tree arrays ∂L/∂q needs
+#: (:func:`~drake_cable.kernels.cable_derivatives.cable_jacobian_derivative_columns`), the
+#: cable-driven ``columns``, k₁, T_s, the form flag and scratch L_c (m, n_c).
+MANIPULABILITY_FIELDS = [
+    "point_kind",
+    "point_group",
+    "slot_next",
+    "slot_F",
+    "slot_axis",
+    "slot_radius",
+    "group_on_path",
+    "revolute",
+    "ancestor_or_self",
+    "seg_start",
+    "seg_end",
+    "seg_cable",
+    "columns",
+    "k1",
+    "period",
+    "caspr",
+    "L_c",
+]
+ManipulabilityDataType, ManipulabilityData = define_struct(
+    "ManipulabilityData", MANIPULABILITY_FIELDS, __name__
+)
+
+
 @njit(cache=True)
-def dexterity_with_gradient(
-    points,
-    point_jacobians,
-    point_kind,
-    point_group,
-    slot_next,
-    slot_F,
-    slot_axis,
-    slot_radius,
-    group_on_path,
-    axes,
-    revolute,
-    ancestor_or_self,
-    seg_start,
-    seg_end,
-    seg_cable,
-    m,
-    L,
-    columns,
-):
-    """(K, ∇K (n,)) at a tick: ∂L/∂q (``cable_jacobian_derivative``, same arguments), L and
-    ∂L/∂q restricted to ``columns``, then ``dexterity_and_gradient``."""
-    D = cable_jacobian_derivative(
-        points,
-        point_jacobians,
-        point_kind,
-        point_group,
-        slot_next,
-        slot_F,
-        slot_axis,
-        slot_radius,
-        group_on_path,
-        axes,
-        revolute,
-        ancestor_or_self,
-        seg_start,
-        seg_end,
-        seg_cable,
-        m,
-    )
-    L_c = np.ascontiguousarray(L[:, columns])
-    dL_c = np.ascontiguousarray(D[:, :, columns])
-    return dexterity_and_gradient(L_c, dL_c)
+def manipulability(md, tb, v, with_gradient):
+    """(K, ∇K (n,), q̈_a (n,)) at the tick in ``tb`` (:data:`TickBuffers`) with the bundle ``md``
+    (:data:`ManipulabilityData`); without ``with_gradient``, K alone (from the SVD of L_c) and
+    zeros."""
+    L = tb.L
+    cols = md.columns
+    L_c = md.L_c
+    for i in range(L.shape[0]):
+        for k in range(cols.shape[0]):
+            L_c[i, k] = L[i, cols[k]]
+    n = L.shape[1]
+    if with_gradient:
+        dL_c = cable_jacobian_derivative_columns(
+            tb.P,
+            tb.Jp,
+            md.point_kind,
+            md.point_group,
+            md.slot_next,
+            md.slot_F,
+            md.slot_axis,
+            md.slot_radius,
+            md.group_on_path,
+            tb.joint_axes,
+            md.revolute,
+            md.ancestor_or_self,
+            md.seg_start,
+            md.seg_end,
+            md.seg_cable,
+            L.shape[0],
+            cols,
+        )
+        K, grad = dexterity_and_gradient(L_c, dL_c)
+    else:
+        K, grad = unilateral_dexterity(L_c), np.zeros(n)
+    return K, grad, avoiding_acceleration(grad, v, md.k1, md.period, md.caspr)
 
 
 # ---------------------------------------------------------------- interference
 
 
+#: An interference function's bundle: the pairs (cable segment × link, then link × link), the
+#: cable routing and tree arrays the gradient needs, the settings (buffer, λ_w, hard limit and
+#: band; ``has_hard``), k₁, T_s, the form flag and scratch (the pairs' end points, δ, s, t and
+#: three Jacobians).
+INTERFERENCE_FIELDS = [
+    "cable_seg",
+    "cable_link",
+    "pair_a",
+    "pair_b",
+    "seg_start",
+    "seg_end",
+    "point_kind",
+    "slot_next",
+    "slot_F",
+    "slot_axis",
+    "slot_radius",
+    "segment_joint",
+    "revolute",
+    "ancestor_or_self",
+    "buffer",
+    "lambda_w",
+    "has_hard",
+    "hard_limit",
+    "hard_band",
+    "k1",
+    "period",
+    "caspr",
+    "P0",
+    "P1",
+    "Q0",
+    "Q1",
+    "dist",
+    "s",
+    "t",
+    "J0",
+    "J1",
+    "JQ",
+]
+InterferenceDataType, InterferenceData = define_struct("InterferenceData", INTERFERENCE_FIELDS, __name__)
+
+
 @njit(cache=True)
-def pair_distances(cable_segments, link_segments, cable_seg, cable_link, pair_a, pair_b):
-    """(δ, s, t), each (k,), of the pairs: cable segment ``cable_seg[i]`` × link
-    ``cable_link[i]``, then link ``pair_a[j]`` × link ``pair_b[j]`` (segments (·, 2, 3))."""
+def pair_distances_into(
+    cable_segments, link_segments, cable_seg, cable_link, pair_a, pair_b, P0, P1, Q0, Q1, dist, s, t
+):
+    """δ, s, t (k,) of the pairs: cable segment ``cable_seg[i]`` × link ``cable_link[i]``, then
+    link ``pair_a[j]`` × link ``pair_b[j]`` (segments (·, 2, 3); P0..Q1 (k, 3) scratch)."""
     nc = cable_seg.shape[0]
-    k = nc + pair_a.shape[0]
-    P0 = np.empty((k, 3))
-    P1 = np.empty((k, 3))
-    Q0 = np.empty((k, 3))
-    Q1 = np.empty((k, 3))
-    for i in range(k):
+    for i in range(nc + pair_a.shape[0]):
         if i < nc:
             first = cable_segments[cable_seg[i]]
             second = link_segments[cable_link[i]]
         else:
             first = link_segments[pair_a[i - nc]]
             second = link_segments[pair_b[i - nc]]
-        P0[i] = first[0]
-        P1[i] = first[1]
-        Q0[i] = second[0]
-        Q1[i] = second[1]
-    return segment_distances(P0, P1, Q0, Q1)
+        for r in range(3):
+            P0[i, r] = first[0, r]
+            P1[i, r] = first[1, r]
+            Q0[i, r] = second[0, r]
+            Q1[i, r] = second[1, r]
+    segment_distances_into(P0, P1, Q0, Q1, dist, s, t)
 
 
 @njit(cache=True)
-def _attachment_jacobian(
-    index, points, point_jacobians, point_kind, slot_next, slot_F, slot_axis, slot_radius
+def pair_distances(cable_segments, link_segments, cable_seg, cable_link, pair_a, pair_b):
+    """(δ, s, t), see :func:`pair_distances_into`."""
+    k = cable_seg.shape[0] + pair_a.shape[0]
+    dist, s, t = np.empty(k), np.empty(k), np.empty(k)
+    pair_distances_into(
+        cable_segments,
+        link_segments,
+        cable_seg,
+        cable_link,
+        pair_a,
+        pair_b,
+        np.empty((k, 3)),
+        np.empty((k, 3)),
+        np.empty((k, 3)),
+        np.empty((k, 3)),
+        dist,
+        s,
+        t,
+    )
+    return dist, s, t
+
+
+@njit(cache=True)
+def _attachment_jacobian_into(
+    index, points, point_jacobians, point_kind, slot_next, slot_F, slot_axis, slot_radius, J
 ):
-    """(3, n) Jacobian of attachment point ``index``: its own (body point), zero (world point),
-    or (∂A/∂B) J_B for a pulley's leaving point A."""
+    """J (3, n) of attachment point ``index``: its own (body point), zero (world point), or
+    (∂A/∂B) J_B for a pulley's leaving point A."""
     kind = point_kind[index]
     if kind == BODY_POINT:
-        return point_jacobians[index].copy()
-    if kind == WORLD_POINT:
-        return np.zeros((3, point_jacobians.shape[2]))
-    nxt = slot_next[index]
-    dA_dB = pulley_exit_jacobian(slot_F[index], slot_axis[index], slot_radius[index], points[nxt])
-    return dA_dB @ point_jacobians[nxt]
+        J[:] = point_jacobians[index]
+    elif kind == WORLD_POINT:
+        J[:] = 0.0
+    else:
+        nxt = slot_next[index]
+        dA = pulley_exit_jacobian(slot_F[index], slot_axis[index], slot_radius[index], points[nxt])
+        J[:] = dA @ point_jacobians[nxt]
 
 
 @njit(cache=True)
-def _link_jacobians(index, link_segments, segment_joint, axes, joint_points, revolute, ancestor_or_self):
-    """(2, 3, n) Jacobians of the end points of link segment ``index``."""
-    on_path = ancestor_or_self[:, segment_joint[index]]
-    seg = link_segments[index]
+def _segment_jacobian_into(seg, joint, axes, joint_points, revolute, ancestor_or_self, t, J):
+    """J (3, n) of the point seg[0] + t (seg[1] − seg[0]) of a link segment carried by ``joint``
+    ((1 − t) J_0 + t J_1, J_e the end points' Jacobians: the same as the point's own)."""
     n = axes.shape[0]
-    out = np.empty((2, 3, n))
-    out[0] = point_jacobian(seg[0], axes, joint_points, revolute, on_path)
-    out[1] = point_jacobian(seg[1], axes, joint_points, revolute, on_path)
-    return out
+    on_path = ancestor_or_self[:, joint]
+    point = np.empty(3)
+    J0 = np.empty((3, n))
+    J1 = np.empty((3, n))
+    for r in range(3):
+        point[r] = seg[0, r]
+    point_jacobian_into(point, axes, joint_points, revolute, on_path, J0)
+    for r in range(3):
+        point[r] = seg[1, r]
+    point_jacobian_into(point, axes, joint_points, revolute, on_path, J1)
+    for r in range(3):
+        for k in range(n):
+            J[r, k] = (1.0 - t) * J0[r, k] + t * J1[r, k]
 
 
 @njit(cache=True)
-def pair_gradient(
-    index,
-    s,
-    t,
-    cable_segments,
-    link_segments,
-    cable_seg,
-    cable_link,
-    pair_a,
-    pair_b,
-    seg_start,
-    seg_end,
-    points,
-    point_jacobians,
-    point_kind,
-    slot_next,
-    slot_F,
-    slot_axis,
-    slot_radius,
-    segment_joint,
-    axes,
-    joint_points,
-    revolute,
-    ancestor_or_self,
-):
-    """(n,) ∇δ of pair ``index`` with closest-point parameters s, t: n̂ᵀ(J_p − J_q) with
-    J_p = (1 − s)J_P0 + s J_P1 (envelope theorem), zero where δ < 1e-12."""
-    nc = cable_seg.shape[0]
+def pair_gradient(idata, tb, index, s, t):
+    """(n,) ∇δ of pair ``index`` with closest-point parameters s, t at the tick in ``tb``:
+    n̂ᵀ(J_p − J_q), J_p = (1 − s)J_P0 + s J_P1 (envelope theorem), zero where δ < 1e-12."""
+    st = idata
+    n = tb.joint_axes.shape[0]
+    grad = np.zeros(n)
+    nc = st.cable_seg.shape[0]
+    Jp, Jq = st.J0, st.JQ
     if index < nc:
-        seg = cable_seg[index]
-        P = cable_segments[seg]
-        J0 = _attachment_jacobian(
-            seg_start[seg], points, point_jacobians, point_kind, slot_next, slot_F, slot_axis, slot_radius
-        )
-        J1 = _attachment_jacobian(
-            seg_end[seg], points, point_jacobians, point_kind, slot_next, slot_F, slot_axis, slot_radius
-        )
-        link = cable_link[index]
-        Q = link_segments[link]
-        JQ = _link_jacobians(
-            link, link_segments, segment_joint, axes, joint_points, revolute, ancestor_or_self
-        )
+        seg = st.cable_seg[index]
+        P = tb.cable_segments[seg]
+        args = (tb.P, tb.Jp, st.point_kind, st.slot_next, st.slot_F, st.slot_axis, st.slot_radius)
+        _attachment_jacobian_into(st.seg_start[seg], *args, st.J0)
+        _attachment_jacobian_into(st.seg_end[seg], *args, st.J1)
+        for r in range(3):
+            for k in range(n):
+                Jp[r, k] = (1.0 - s) * st.J0[r, k] + s * st.J1[r, k]
+        link = st.cable_link[index]
     else:
         i = index - nc
-        P = link_segments[pair_a[i]]
-        JP = _link_jacobians(
-            pair_a[i], link_segments, segment_joint, axes, joint_points, revolute, ancestor_or_self
+        P = tb.link_segments[st.pair_a[i]]
+        joint = st.segment_joint[st.pair_a[i]]
+        _segment_jacobian_into(
+            P, joint, tb.joint_axes, tb.joint_points, st.revolute, st.ancestor_or_self, s, Jp
         )
-        J0 = JP[0]
-        J1 = JP[1]
-        Q = link_segments[pair_b[i]]
-        JQ = _link_jacobians(
-            pair_b[i], link_segments, segment_joint, axes, joint_points, revolute, ancestor_or_self
-        )
-    p = P[0] + s * (P[1] - P[0])
-    q = Q[0] + t * (Q[1] - Q[0])
-    d = p - q
+        link = st.pair_b[i]
+    Q = tb.link_segments[link]
+    joint = st.segment_joint[link]
+    _segment_jacobian_into(Q, joint, tb.joint_axes, tb.joint_points, st.revolute, st.ancestor_or_self, t, Jq)
+    d0 = P[0, 0] + s * (P[1, 0] - P[0, 0]) - (Q[0, 0] + t * (Q[1, 0] - Q[0, 0]))
+    d1 = P[0, 1] + s * (P[1, 1] - P[0, 1]) - (Q[0, 1] + t * (Q[1, 1] - Q[0, 1]))
+    d2 = P[0, 2] + s * (P[1, 2] - P[0, 2]) - (Q[0, 2] + t * (Q[1, 2] - Q[0, 2]))
+    d = np.array([d0, d1, d2])
     dist = math.sqrt(np.dot(d, d))
     if dist < 1e-12:
-        return np.zeros(axes.shape[0])
-    Jp = (1.0 - s) * J0 + s * J1
-    Jq = (1.0 - t) * JQ[0] + t * JQ[1]
-    return (d / dist) @ (Jp - Jq)
+        return grad
+    return (d / dist) @ (Jp - Jq)  # the same BLAS products as before the kernels moved
+
+
+@njit(cache=True)
+def interference_distances(idata, tb):
+    """δ, s, t of every pair at the tick in ``tb`` into ``idata.dist``, ``.s``, ``.t``."""
+    pair_distances_into(
+        tb.cable_segments,
+        tb.link_segments,
+        idata.cable_seg,
+        idata.cable_link,
+        idata.pair_a,
+        idata.pair_b,
+        idata.P0,
+        idata.P1,
+        idata.Q0,
+        idata.Q1,
+        idata.dist,
+        idata.s,
+        idata.t,
+    )
+
+
+@njit(cache=True)
+def interference(idata, tb, v, with_gradient):
+    """(h = δ_min, pair index, weight, hard row imposed, ∇δ (n,), q̈_a (n,)) at the tick in
+    ``tb`` (:data:`TickBuffers`) with the bundle ``idata`` (:data:`InterferenceData`); δ, s, t
+    of every pair stay in the bundle. ∇δ of the closest pair (:func:`pair_gradient`) only if
+    the hard row is imposed or ``with_gradient`` and the weight is positive (else zeros)."""
+    st = idata
+    interference_distances(st, tb)
+    index = np.argmin(st.dist)
+    h = st.dist[index]
+    hard = st.has_hard and h <= st.hard_limit + st.hard_band
+    weight = sigmoid_weight(h, st.buffer, st.lambda_w)
+    if hard or (with_gradient and weight > 0.0):
+        grad = pair_gradient(st, tb, index, st.s[index], st.t[index])
+    else:
+        grad = np.zeros(tb.joint_axes.shape[0])
+    return h, index, weight, hard, grad, avoiding_acceleration(grad, v, st.k1, st.period, st.caspr)
 
 
 # ---------------------------------------------------------------- joint limits
@@ -284,12 +411,10 @@ def joint_limit_margin(q, coordinates, q_min, q_max):
     return best_l, coordinates[il], 1.0
 
 
-# ---------------------------------------------------------------- the avoiding acceleration
-
-
 @njit(cache=True)
-def avoiding_acceleration(gradient, v, k1, period, caspr):
-    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s, or k₁ (∇hᵀ − q̇) / T_s when ``caspr``."""
-    if caspr:
-        return k1 * (gradient - v) / period
-    return (k1 * gradient - v) / period
+def joint_limits(q, v, coordinates, q_min, q_max, k1, period, caspr):
+    """(h, worst coordinate, ∇h (n,) = ±e_j, q̈_a (n,)) of the joint-limit margin."""
+    h, j, sign = joint_limit_margin(q, coordinates, q_min, q_max)
+    grad = np.zeros(q.shape[0])
+    grad[j] = sign
+    return h, j, grad, avoiding_acceleration(grad, v, k1, period, caspr)

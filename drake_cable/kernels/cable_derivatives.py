@@ -60,8 +60,54 @@ def cable_jacobian_derivative(
         ancestor_or_self (n, n): [j, k] true if joint j is joint k or one of its ancestors.
         seg_start, seg_end, seg_cable (S,): segments; m: number of cables.
     """
+    columns = np.arange(point_jacobians.shape[2])
+    return cable_jacobian_derivative_columns(
+        points,
+        point_jacobians,
+        point_kind,
+        point_group,
+        pulley_next,
+        pulley_F,
+        pulley_axis,
+        pulley_R,
+        group_on_path,
+        axes,
+        revolute,
+        ancestor_or_self,
+        seg_start,
+        seg_end,
+        seg_cable,
+        m,
+        columns,
+    )
+
+
+@njit(cache=True)
+def cable_jacobian_derivative_columns(
+    points,
+    point_jacobians,
+    point_kind,
+    point_group,
+    pulley_next,
+    pulley_F,
+    pulley_axis,
+    pulley_R,
+    group_on_path,
+    axes,
+    revolute,
+    ancestor_or_self,
+    seg_start,
+    seg_end,
+    seg_cable,
+    m,
+    columns,
+):
+    """(n, m, len(columns)) array D with D[j, i, c] = ∂L[i, columns[c]]/∂q_j: the columns of
+    :func:`cable_jacobian_derivative` (same arguments, plus ``columns``), each entry computed
+    with the same arithmetic."""
     n = point_jacobians.shape[2]
     N = points.shape[0]
+    nc = columns.shape[0]
     # True motion Jacobians of the points (pulley slots move with their next point).
     motion = point_jacobians.copy()
     for i in range(N):
@@ -69,7 +115,7 @@ def cable_jacobian_derivative(
             nxt = pulley_next[i]
             dA = pulley_exit_jacobian(pulley_F[i], pulley_axis[i], pulley_R[i], points[nxt])
             motion[i] = dA @ point_jacobians[nxt]
-    D = np.zeros((n, m, n))
+    D = np.zeros((n, m, nc))
     ua = np.empty((n, 3))  # u × a_k
     for s in range(seg_start.shape[0]):
         a, b, c = seg_start[s], seg_end[s], seg_cable[s]
@@ -80,6 +126,13 @@ def cable_jacobian_derivative(
             ua[k, 0] = u1 * axes[k, 2] - u2 * axes[k, 1]
             ua[k, 1] = u2 * axes[k, 0] - u0 * axes[k, 2]
             ua[k, 2] = u0 * axes[k, 1] - u1 * axes[k, 0]
+        # the body ends of the segment (sign +1 at the end point, −1 at the start) and their paths
+        b_body = point_kind[b] == BODY_POINT
+        a_body = point_kind[a] == BODY_POINT
+        path_b = group_on_path[point_group[b]] if b_body else group_on_path[0]
+        path_a = group_on_path[point_group[a]] if a_body else group_on_path[0]
+        Jb = point_jacobians[b]
+        Ja = point_jacobians[a]
         for j in range(n):
             # ∂u/∂q_j = (I − uuᵀ) ṗ / ℓ with ṗ the relative motion of the two ends
             p0 = motion[b, 0, j] - motion[a, 0, j]
@@ -87,29 +140,23 @@ def cable_jacobian_derivative(
             p2 = motion[b, 2, j] - motion[a, 2, j]
             along = u0 * p0 + u1 * p1 + u2 * p2
             du0, du1, du2 = (p0 - along * u0) / length, (p1 - along * u1) / length, (p2 - along * u2) / length
-            for k in range(n):
-                val = du0 * (point_jacobians[b, 0, k] - point_jacobians[a, 0, k])
-                val += du1 * (point_jacobians[b, 1, k] - point_jacobians[a, 1, k])
-                val += du2 * (point_jacobians[b, 2, k] - point_jacobians[a, 2, k])
-                # u · ∂J/∂q_j of each body end (sign +1 at the end point, −1 at the start)
-                for end, sign in ((b, 1.0), (a, -1.0)):
-                    if point_kind[end] != BODY_POINT:
-                        continue
-                    path = group_on_path[point_group[end]]
-                    if not (path[j] and path[k]):
-                        continue
+            for ci in range(nc):
+                k = columns[ci]
+                val = du0 * (Jb[0, k] - Ja[0, k])
+                val += du1 * (Jb[1, k] - Ja[1, k])
+                val += du2 * (Jb[2, k] - Ja[2, k])
+                # u · ∂J/∂q_j of each body end
+                if b_body and path_b[j] and path_b[k]:
                     if ancestor_or_self[j, k]:
                         if revolute[j]:  # u · (a_j × J_k) = (u × a_j) · J_k
-                            val += sign * (
-                                ua[j, 0] * point_jacobians[end, 0, k]
-                                + ua[j, 1] * point_jacobians[end, 1, k]
-                                + ua[j, 2] * point_jacobians[end, 2, k]
-                            )
+                            val += ua[j, 0] * Jb[0, k] + ua[j, 1] * Jb[1, k] + ua[j, 2] * Jb[2, k]
                     elif ancestor_or_self[k, j] and revolute[k]:  # u · (a_k × J_j)
-                        val += sign * (
-                            ua[k, 0] * point_jacobians[end, 0, j]
-                            + ua[k, 1] * point_jacobians[end, 1, j]
-                            + ua[k, 2] * point_jacobians[end, 2, j]
-                        )
-                D[j, c, k] += val
+                        val += ua[k, 0] * Jb[0, j] + ua[k, 1] * Jb[1, j] + ua[k, 2] * Jb[2, j]
+                if a_body and path_a[j] and path_a[k]:
+                    if ancestor_or_self[j, k]:
+                        if revolute[j]:
+                            val += -1.0 * (ua[j, 0] * Ja[0, k] + ua[j, 1] * Ja[1, k] + ua[j, 2] * Ja[2, k])
+                    elif ancestor_or_self[k, j] and revolute[k]:
+                        val += -1.0 * (ua[k, 0] * Ja[0, j] + ua[k, 1] * Ja[1, j] + ua[k, 2] * Ja[2, j])
+                D[j, c, ci] += val
     return D

@@ -25,6 +25,57 @@ WORLD_POINT, BODY_POINT, PULLEY_POINT = 0, 1, 2
 
 
 @njit(cache=True)
+def cable_geometry_into(
+    X,
+    point_group,
+    point_local,
+    point_fixed,
+    pulley_slot,
+    pulley_next,
+    pulley_F,
+    pulley_axis,
+    pulley_R,
+    pulley_cable,
+    seg_start,
+    seg_end,
+    seg_cable,
+    P,
+    u,
+    seg_len,
+    lengths,
+):
+    """Write P (N, 3) world points (slots: the leaving point A), u (S, 3) segment unit vectors,
+    (S,) segment lengths and (m,) cable lengths [m] from the group poses X (G, 3, 4) and the
+    routing (``CableTables.geometry_arguments`` without m)."""
+    N = point_group.shape[0]
+    for i in range(N):
+        g = point_group[i]
+        if g < 0:
+            P[i, :] = point_fixed[i]
+        else:
+            for r in range(3):
+                P[i, r] = (
+                    X[g, r, 0] * point_local[i, 0]
+                    + X[g, r, 1] * point_local[i, 1]
+                    + X[g, r, 2] * point_local[i, 2]
+                    + X[g, r, 3]
+                )
+    lengths[:] = 0.0
+    for k in range(pulley_slot.shape[0]):
+        A0, A1, A2, arc = pulley_exit_point(pulley_F[k], pulley_axis[k], pulley_R[k], P[pulley_next[k]])
+        slot = pulley_slot[k]
+        P[slot, 0], P[slot, 1], P[slot, 2] = A0, A1, A2
+        lengths[pulley_cable[k]] += arc
+    for j in range(seg_start.shape[0]):
+        a, b = seg_start[j], seg_end[j]
+        d0, d1, d2 = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1], P[b, 2] - P[a, 2]
+        ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        seg_len[j] = ln
+        u[j, 0], u[j, 1], u[j, 2] = d0 / ln, d1 / ln, d2 / ln
+        lengths[seg_cable[j]] += ln
+
+
+@njit(cache=True)
 def cable_geometry(
     X,
     point_group,
@@ -41,60 +92,63 @@ def cable_geometry(
     seg_cable,
     m,
 ):
-    """(P (N, 3) world points (slots: the leaving point A), u (S, 3) segment unit vectors, (S,)
-    segment lengths, (m,) cable lengths [m]) from the group poses X (G, 3, 4) and the routing
-    (``CableTables.geometry_arguments``)."""
-    N = point_group.shape[0]
-    P = np.empty((N, 3))
-    for i in range(N):
-        g = point_group[i]
-        if g < 0:
-            P[i, :] = point_fixed[i]
-        else:
-            for r in range(3):
-                P[i, r] = (
-                    X[g, r, 0] * point_local[i, 0]
-                    + X[g, r, 1] * point_local[i, 1]
-                    + X[g, r, 2] * point_local[i, 2]
-                    + X[g, r, 3]
-                )
-    lengths = np.zeros(m)
-    for k in range(pulley_slot.shape[0]):
-        A0, A1, A2, arc = pulley_exit_point(pulley_F[k], pulley_axis[k], pulley_R[k], P[pulley_next[k]])
-        slot = pulley_slot[k]
-        P[slot, 0], P[slot, 1], P[slot, 2] = A0, A1, A2
-        lengths[pulley_cable[k]] += arc
+    """(P, u, segment lengths, cable lengths), see :func:`cable_geometry_into`; the arguments
+    after X are ``CableTables.geometry_arguments``."""
     S = seg_start.shape[0]
+    P = np.empty((point_group.shape[0], 3))
     u = np.empty((S, 3))
     seg_len = np.empty(S)
-    for j in range(S):
-        a, b = seg_start[j], seg_end[j]
-        d0, d1, d2 = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1], P[b, 2] - P[a, 2]
-        ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        seg_len[j] = ln
-        u[j, 0], u[j, 1], u[j, 2] = d0 / ln, d1 / ln, d2 / ln
-        lengths[seg_cable[j]] += ln
+    lengths = np.empty(m)
+    cable_geometry_into(
+        X,
+        point_group,
+        point_local,
+        point_fixed,
+        pulley_slot,
+        pulley_next,
+        pulley_F,
+        pulley_axis,
+        pulley_R,
+        pulley_cable,
+        seg_start,
+        seg_end,
+        seg_cable,
+        P,
+        u,
+        seg_len,
+        lengths,
+    )
     return P, u, seg_len, lengths
 
 
 @njit(cache=True)
-def cable_jacobian_rows(u, Jp, seg_start, seg_end, seg_cable, m):
-    """L[c] = Σ over c's segments of uᵀ(J_end − J_start) (world and pulley points: J = 0)."""
+def cable_jacobian_rows_into(u, Jp, seg_start, seg_end, seg_cable, L):
+    """Write L[c] = Σ over c's segments of uᵀ(J_end − J_start) into L (m, n) (world and pulley
+    points: J = 0)."""
     nv = Jp.shape[2]
-    L = np.zeros((m, nv))
+    L[:] = 0.0
     for j in range(seg_start.shape[0]):
         a, b, c = seg_start[j], seg_end[j], seg_cable[j]
         for k in range(3):
             uk = u[j, k]
             for v in range(nv):
                 L[c, v] += uk * (Jp[b, k, v] - Jp[a, k, v])
+
+
+@njit(cache=True)
+def cable_jacobian_rows(u, Jp, seg_start, seg_end, seg_cable, m):
+    """(m, n) L, see :func:`cable_jacobian_rows_into`."""
+    L = np.empty((m, Jp.shape[2]))
+    cable_jacobian_rows_into(u, Jp, seg_start, seg_end, seg_cable, L)
     return L
 
 
 @njit(cache=True)
-def _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X):
-    """(n_groups, 6) wrenches [torque; force] about each group's body origin, world frame."""
-    W = np.zeros((X.shape[0], 6))
+def cable_wrenches_into(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X, W):
+    """Write the (n_groups, 6) wrenches [torque; force] of the tensions about each group's body
+    origin, world frame, into W: each segment pulls its two end points toward each other;
+    forces on world points (and pulleys) are dropped; tensions ≤ 0 or NaN apply nothing."""
+    W[:] = 0.0
     for j in range(seg_start.shape[0]):
         f = tensions[seg_cable[j]]
         if not f > 0.0:  # cables pull only; NaN and negative tensions apply nothing
@@ -111,6 +165,13 @@ def _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, 
             W[g, 3] += f0
             W[g, 4] += f1
             W[g, 5] += f2
+
+
+@njit(cache=True)
+def _cable_wrenches(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X):
+    """(n_groups, 6) wrenches, see :func:`cable_wrenches_into`."""
+    W = np.empty((X.shape[0], 6))
+    cable_wrenches_into(P, u, point_group, seg_start, seg_end, seg_cable, tensions, X, W)
     return W
 
 
@@ -136,13 +197,13 @@ def cable_wrenches_at(q, tree, group_joint, tables, tensions):
 
 
 @njit(cache=True)
-def _project_wrenches(W, X, group_on_path, a, o, kind):
-    """(n,) generalized forces Σ_g J_gᵀ W_g of per-group wrenches W (about the group bodies'
-    origins X, world frame), model order: a revolute joint k (``kind[k] & 1``, world axis a_k
-    through o_k) gets a_k · (M_g + (p_g − o_k) × F_g), a prismatic one a_k · F_g, from every
-    group on its subtree."""
+def project_wrenches_into(W, X, group_on_path, a, o, kind, tau):
+    """Write the (n,) generalized forces Σ_g J_gᵀ W_g of per-group wrenches W (about the group
+    bodies' origins X, world frame), model order, into tau: a revolute joint k (``kind[k] & 1``,
+    world axis a_k through o_k) gets a_k · (M_g + (p_g − o_k) × F_g), a prismatic one
+    a_k · F_g, from every group on its subtree."""
     n = a.shape[0]
-    tau = np.zeros(n)
+    tau[:] = 0.0
     for g in range(W.shape[0]):
         M0, M1, M2 = W[g, 0], W[g, 1], W[g, 2]
         F0, F1, F2 = W[g, 3], W[g, 4], W[g, 5]
@@ -159,6 +220,13 @@ def _project_wrenches(W, X, group_on_path, a, o, kind):
                 tau[k] += a[k, 0] * t0 + a[k, 1] * t1 + a[k, 2] * t2
             else:
                 tau[k] += a[k, 0] * F0 + a[k, 1] * F1 + a[k, 2] * F2
+
+
+@njit(cache=True)
+def _project_wrenches(W, X, group_on_path, a, o, kind):
+    """(n,) generalized forces, see :func:`project_wrenches_into`."""
+    tau = np.empty(a.shape[0])
+    project_wrenches_into(W, X, group_on_path, a, o, kind, tau)
     return tau
 
 

@@ -19,6 +19,9 @@ in body b has the translational Jacobian columns J_k = a_k × (P − o_k) (revol
 the angular bias Σ_{revolute j ≺ revolute k} q̇_j q̇_k a_j × a_k (fixed frame rotations do not
 enter these: they only turn the world axes). These replace several Drake calls per tick; tests
 check them against the MultibodyPlant to 1e-12.
+
+Each kernel has an ``_into`` form that writes into the caller's arrays (the control tick's
+workspace); the plain form allocates them and calls it, so both share their arithmetic.
 """
 
 from __future__ import annotations
@@ -28,18 +31,14 @@ from numba import njit
 
 
 @njit(cache=True)
-def joint_kinematics(q, order, parent, frame, axis, kind):
-    """Per joint (model order): child-body rotations R (n, 3, 3) and positions p (n, 3), world
-    axes a (n, 3) and joint points o (n, 3). The arguments after q are
+def joint_kinematics_into(q, order, parent, frame, axis, kind, R, p, a, o):
+    """Write per joint (model order) the child-body rotations R (n, 3, 3) and positions p (n, 3),
+    world axes a (n, 3) and joint points o (n, 3). The arguments after q are
     ``KinematicTree.kernel_arguments``: ``order`` lists joints parents-first; ``parent`` is the
     joint carrying each joint's parent body (−1: the world); ``frame`` (n, 3, 4) is [R_PF | location];
     ``kind`` is 1 for revolute joints, 0 for prismatic ones, plus 2 where R_PF is not the identity.
     Written with scalar loops (no temporaries): it runs at every integrator stage."""
     n = q.shape[0]
-    R = np.empty((n, 3, 3))
-    p = np.empty((n, 3))
-    a = np.empty((n, 3))
-    o = np.empty((n, 3))
     Rp = np.empty((3, 3))
     Rr = np.empty((3, 3))
     pp = np.empty(3)
@@ -88,33 +87,54 @@ def joint_kinematics(q, order, parent, frame, axis, kind):
                 for c in range(3):
                     R[k, r, c] = Rf[r, c]
                 p[k, r] = o[k, r] + a[k, r] * q[k]
+
+
+@njit(cache=True)
+def joint_kinematics(q, order, parent, frame, axis, kind):
+    """(R, p, a, o), see :func:`joint_kinematics_into`."""
+    n = q.shape[0]
+    R = np.empty((n, 3, 3))
+    p = np.empty((n, 3))
+    a = np.empty((n, 3))
+    o = np.empty((n, 3))
+    joint_kinematics_into(q, order, parent, frame, axis, kind, R, p, a, o)
     return R, p, a, o
 
 
 @njit(cache=True)
-def point_jacobian(P, a, o, revolute, on_path):
-    """(3, n) translational Jacobian of the world point P fixed in a body whose path holds
-    ``on_path`` (n,) (see the module docstring)."""
+def point_jacobian_into(P, a, o, revolute, on_path, J):
+    """Write the (3, n) translational Jacobian of the world point P fixed in a body whose path
+    holds ``on_path`` (n,) into J (see the module docstring)."""
     n = a.shape[0]
-    J = np.zeros((3, n))
     for k in range(n):
         if not on_path[k]:
-            continue
-        if revolute[k]:
+            J[0, k] = 0.0
+            J[1, k] = 0.0
+            J[2, k] = 0.0
+        elif revolute[k]:
             r0, r1, r2 = P[0] - o[k, 0], P[1] - o[k, 1], P[2] - o[k, 2]
             J[0, k] = a[k, 1] * r2 - a[k, 2] * r1
             J[1, k] = a[k, 2] * r0 - a[k, 0] * r2
             J[2, k] = a[k, 0] * r1 - a[k, 1] * r0
         else:
             J[0, k], J[1, k], J[2, k] = a[k, 0], a[k, 1], a[k, 2]
+
+
+@njit(cache=True)
+def point_jacobian(P, a, o, revolute, on_path):
+    """(3, n) translational Jacobian, see :func:`point_jacobian_into`."""
+    J = np.empty((3, a.shape[0]))
+    point_jacobian_into(P, a, o, revolute, on_path, J)
     return J
 
 
 @njit(cache=True)
-def point_bias(J, v, a, revolute, on_path, ancestor_or_self):
-    """(3,) J̇q̇ of the point whose Jacobian is J (see the module docstring)."""
+def point_bias_into(J, v, a, revolute, on_path, ancestor_or_self, out):
+    """Write the (3,) J̇q̇ of the point whose Jacobian is J into ``out`` (module docstring)."""
     n = v.shape[0]
-    out = np.zeros(3)
+    out[0] = 0.0
+    out[1] = 0.0
+    out[2] = 0.0
     for j in range(n):
         if not (on_path[j] and revolute[j]) or v[j] == 0.0:
             continue
@@ -129,18 +149,28 @@ def point_bias(J, v, a, revolute, on_path, ancestor_or_self):
         out[0] += v[j] * (a[j, 1] * w2 - a[j, 2] * w1)
         out[1] += v[j] * (a[j, 2] * w0 - a[j, 0] * w2)
         out[2] += v[j] * (a[j, 0] * w1 - a[j, 1] * w0)
+
+
+@njit(cache=True)
+def point_bias(J, v, a, revolute, on_path, ancestor_or_self):
+    """(3,) J̇q̇, see :func:`point_bias_into`."""
+    out = np.empty(3)
+    point_bias_into(J, v, a, revolute, on_path, ancestor_or_self, out)
     return out
 
 
 @njit(cache=True)
-def angular_jacobian_and_bias(v, a, revolute, on_path, ancestor_or_self):
-    """(3, n) angular Jacobian (world angular velocity) of a body and its (3,) bias ω̇."""
+def angular_jacobian_and_bias_into(v, a, revolute, on_path, ancestor_or_self, Jw, bias):
+    """Write the (3, n) angular Jacobian (world angular velocity) of a body and its (3,) bias ω̇."""
     n = v.shape[0]
-    Jw = np.zeros((3, n))
-    bias = np.zeros(3)
     for k in range(n):
         if on_path[k] and revolute[k]:
             Jw[0, k], Jw[1, k], Jw[2, k] = a[k, 0], a[k, 1], a[k, 2]
+        else:
+            Jw[0, k], Jw[1, k], Jw[2, k] = 0.0, 0.0, 0.0
+    bias[0] = 0.0
+    bias[1] = 0.0
+    bias[2] = 0.0
     for j in range(n):
         if not (on_path[j] and revolute[j]) or v[j] == 0.0:
             continue
@@ -150,39 +180,69 @@ def angular_jacobian_and_bias(v, a, revolute, on_path, ancestor_or_self):
                 bias[0] += s * (a[j, 1] * a[k, 2] - a[j, 2] * a[k, 1])
                 bias[1] += s * (a[j, 2] * a[k, 0] - a[j, 0] * a[k, 2])
                 bias[2] += s * (a[j, 0] * a[k, 1] - a[j, 1] * a[k, 0])
+
+
+@njit(cache=True)
+def angular_jacobian_and_bias(v, a, revolute, on_path, ancestor_or_self):
+    """(Jw (3, n), bias (3,)), see :func:`angular_jacobian_and_bias_into`."""
+    Jw = np.empty((3, v.shape[0]))
+    bias = np.empty(3)
+    angular_jacobian_and_bias_into(v, a, revolute, on_path, ancestor_or_self, Jw, bias)
     return Jw, bias
 
 
 @njit(cache=True)
-def body_poses(R, p, body_joint):
-    """(k, 3, 4) world poses [R | p] of the bodies whose last stack joints are ``body_joint``."""
-    X = np.empty((body_joint.shape[0], 3, 4))
+def body_poses_into(R, p, body_joint, X):
+    """Write the (k, 3, 4) world poses [R | p] of the bodies whose last stack joints are
+    ``body_joint`` into X."""
     for i in range(body_joint.shape[0]):
         j = body_joint[i]
-        X[i, :, :3] = R[j]
-        X[i, :, 3] = p[j]
+        for r in range(3):
+            for c in range(3):
+                X[i, r, c] = R[j, r, c]
+            X[i, r, 3] = p[j, r]
+
+
+@njit(cache=True)
+def body_poses(R, p, body_joint):
+    """(k, 3, 4) world poses, see :func:`body_poses_into`."""
+    X = np.empty((body_joint.shape[0], 3, 4))
+    body_poses_into(R, p, body_joint, X)
     return X
 
 
 @njit(cache=True)
-def cable_point_jacobians(P, point_group, group_on_path, a, o, revolute):
-    """(N, 3, n) Jacobians of the attachment points (zero for world and pulley points)."""
-    N = P.shape[0]
-    n = a.shape[0]
-    Jp = np.zeros((N, 3, n))
-    for i in range(N):
+def cable_point_jacobians_into(P, point_group, group_on_path, a, o, revolute, Jp):
+    """Write the (N, 3, n) Jacobians of the attachment points into Jp (zero for world and
+    pulley points)."""
+    for i in range(P.shape[0]):
         g = point_group[i]
         if g >= 0:
-            Jp[i] = point_jacobian(P[i], a, o, revolute, group_on_path[g])
+            point_jacobian_into(P[i], a, o, revolute, group_on_path[g], Jp[i])
+        else:
+            Jp[i] = 0.0
+
+
+@njit(cache=True)
+def cable_point_jacobians(P, point_group, group_on_path, a, o, revolute):
+    """(N, 3, n) Jacobians of the attachment points, see :func:`cable_point_jacobians_into`."""
+    Jp = np.empty((P.shape[0], 3, a.shape[0]))
+    cable_point_jacobians_into(P, point_group, group_on_path, a, o, revolute, Jp)
     return Jp
 
 
 @njit(cache=True)
-def segment_points(R, p, body_joint, local_segments):
-    """(k, 2, 3) world end points of body-fixed segments (k bodies)."""
-    out = np.empty((body_joint.shape[0], 2, 3))
+def segment_points_into(R, p, body_joint, local_segments, out):
+    """Write the (k, 2, 3) world end points of body-fixed segments (k bodies) into ``out``."""
     for i in range(body_joint.shape[0]):
         j = body_joint[i]
         for e in range(2):
-            out[i, e] = R[j] @ local_segments[i, e] + p[j]
+            out[i, e] = R[j] @ local_segments[i, e] + p[j]  # the same BLAS product as before
+
+
+@njit(cache=True)
+def segment_points(R, p, body_joint, local_segments):
+    """(k, 2, 3) world end points of body-fixed segments, see :func:`segment_points_into`."""
+    out = np.empty((body_joint.shape[0], 2, 3))
+    segment_points_into(R, p, body_joint, local_segments, out)
     return out

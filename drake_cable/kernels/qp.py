@@ -7,6 +7,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from drake_cable.kernels.structs import define_struct
+
 #: daqp's infinity: bounds beyond it are clipped to it.
 BIG = 1e30
 
@@ -20,85 +22,95 @@ def _clip(value):
     return value
 
 
+#: One QP's arrays: the dense data (H, c, A_eq, b_eq, lb, ub, A_in, lb_in, ub_in, active), the
+#: tick's hard rows (hard_A, hard_lower) and daqp's stacked form (A_daqp, upper, lower, sense).
+QP_FIELDS = [
+    "H",
+    "c",
+    "A_eq",
+    "b_eq",
+    "lb",
+    "ub",
+    "A_in",
+    "lb_in",
+    "ub_in",
+    "active",
+    "hard_A",
+    "hard_lower",
+    "A_daqp",
+    "upper",
+    "lower",
+    "sense",
+]
+QPArraysType, QPArrays = define_struct("QPArrays", QP_FIELDS, __name__)
+
+
 @njit(cache=True)
-def assemble(
-    M,
-    B,
-    C,
-    G,
-    a_min,
-    a_max,
-    qdd_T,
-    qdd_A,
-    alpha,
-    beta,
-    W_a,
-    hard_A,
-    hard_lower,
-    k,
-    H,
-    c,
-    A_eq,
-    b_eq,
-    lb,
-    ub,
-    A_in,
-    lb_in,
-    ub_in,
-    active,
-    A_daqp,
-    upper,
-    lower,
-    sense,
-):
-    """Write one tick's QP: H = blkdiag((1 + β) I_n, α W_a), c = [−(q̈_T + β q̈_A); 0], the EoM
-    rows [M, −B] z = −(C + G), the bounds a_min ≤ a ≤ a_max and the first ``k`` rows of
-    ``hard_A`` (k, n) ≥ ``hard_lower`` as hard rows; then daqp's A (n + k rows), bounds and
-    senses (equalities: 5). Unchanged entries of H (the off-diagonal zeros) are not written."""
+def assemble(qa, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, k):
+    """Write one tick's QP into ``qa`` (:data:`QPArrays`): H = blkdiag((1 + β) I_n, α W_a),
+    c = [−(q̈_T + β q̈_A); 0], the EoM rows [M, −B] z = −(C + G), the bounds a_min ≤ a ≤ a_max
+    and the first ``k`` rows of ``qa.hard_A`` ≥ ``qa.hard_lower`` as hard rows; then daqp's A
+    (n + k rows), bounds and senses (equalities: 5). The off-diagonal zeros of H stay."""
     n = M.shape[0]
     na = B.shape[1]
     nz = n + na
+    H, c, A_eq, b_eq = qa.H, qa.c, qa.A_eq, qa.b_eq
     for i in range(n):
         H[i, i] = 1.0 + beta
-    d = np.diag(alpha * W_a)
-    for i in range(na):
+        c[i] = -(qdd_T[i] + beta * qdd_A[i])
+        b_eq[i] = -(C[i] + G[i])
+        for j in range(n):
+            A_eq[i, j] = M[i, j]
         for j in range(na):
-            H[n + i, n + j] = d[i, j]
-    c[:n] = -(qdd_T + beta * qdd_A)
-    A_eq[:, :n] = M
-    A_eq[:, n:] = -B
-    b_eq[:] = -(C + G)
-    lb[n:] = a_min
-    ub[n:] = a_max
-    active[:] = False
+            A_eq[i, n + j] = -B[i, j]
+    for i in range(na):
+        H[n + i, n + i] = alpha * W_a[i]
+        qa.lb[n + i] = a_min[i]
+        qa.ub[n + i] = a_max[i]
+    A_in, lb_in, active = qa.A_in, qa.lb_in, qa.active
     A_in[:] = 0.0
     lb_in[:] = -np.inf
+    active[:] = False
     for i in range(k):
-        A_in[i, :n] = hard_A[i]
-        lb_in[i] = hard_lower[i]
+        for j in range(n):
+            A_in[i, j] = qa.hard_A[i, j]
+        lb_in[i] = qa.hard_lower[i]
         active[i] = True
     # daqp: bounds of z, then the n equalities, then the active hard rows
-    A_daqp[:n] = A_eq
+    A_d, upper, lower, sense = qa.A_daqp, qa.upper, qa.lower, qa.sense
+    for i in range(n):
+        for j in range(nz):
+            A_d[i, j] = A_eq[i, j]
     for i in range(k):
-        A_daqp[n + i] = A_in[i]
+        for j in range(nz):
+            A_d[n + i, j] = A_in[i, j]
     for i in range(nz):
-        upper[i] = _clip(ub[i])
-        lower[i] = _clip(lb[i])
+        upper[i] = _clip(qa.ub[i])
+        lower[i] = _clip(qa.lb[i])
         sense[i] = 0
     for i in range(n):
         upper[nz + i] = _clip(b_eq[i])
         lower[nz + i] = _clip(b_eq[i])
         sense[nz + i] = 5
     for i in range(k):
-        upper[nz + n + i] = _clip(min(ub_in[i], BIG))
-        lower[nz + n + i] = _clip(max(lb_in[i], -BIG))
+        upper[nz + n + i] = _clip(qa.ub_in[i])
+        lower[nz + n + i] = _clip(lb_in[i])
         sense[nz + n + i] = 0
+
+
+@njit(cache=True)
+def solution_check(A_eq, b_eq, z):
+    """(z finite, max |M q̈ − B a + C + G| of z [N or N·m])."""
+    for i in range(z.shape[0]):
+        if not np.isfinite(z[i]):
+            return False, np.nan
+    return True, np.max(np.abs(A_eq @ z - b_eq))
 
 
 @njit(cache=True)
 def eom_residual(A_eq, b_eq, z):
     """max |M q̈ − B a + C + G| of a solution z [N or N·m]."""
-    return np.max(np.abs(A_eq @ z - b_eq))
+    return solution_check(A_eq, b_eq, z)[1]
 
 
 @njit(cache=True)

@@ -46,6 +46,20 @@ def _closest_parameters(P0, P1, Q0, Q1):
 
 
 @njit(cache=True)
+def segment_distances_into(P0, P1, Q0, Q1, dist, s_out, t_out):
+    """Write the distances (k,) of k segment pairs and the parameters s, t (k,) of their closest
+    points P0 + s(P1 − P0), Q0 + t(Q1 − Q0) (P0, P1, Q0, Q1: (k, 3) end points [m])."""
+    for i in range(P0.shape[0]):
+        s, t = _closest_parameters(P0[i], P1[i], Q0[i], Q1[i])
+        d0 = P0[i, 0] + s * (P1[i, 0] - P0[i, 0]) - Q0[i, 0] - t * (Q1[i, 0] - Q0[i, 0])
+        d1 = P0[i, 1] + s * (P1[i, 1] - P0[i, 1]) - Q0[i, 1] - t * (Q1[i, 1] - Q0[i, 1])
+        d2 = P0[i, 2] + s * (P1[i, 2] - P0[i, 2]) - Q0[i, 2] - t * (Q1[i, 2] - Q0[i, 2])
+        dist[i] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        s_out[i] = s
+        t_out[i] = t
+
+
+@njit(cache=True)
 def segment_distances(P0, P1, Q0, Q1):
     """Distances between k segment pairs.
 
@@ -60,14 +74,7 @@ def segment_distances(P0, P1, Q0, Q1):
     dist = np.empty(k)
     s_out = np.empty(k)
     t_out = np.empty(k)
-    for i in range(k):
-        s, t = _closest_parameters(P0[i], P1[i], Q0[i], Q1[i])
-        d0 = P0[i, 0] + s * (P1[i, 0] - P0[i, 0]) - Q0[i, 0] - t * (Q1[i, 0] - Q0[i, 0])
-        d1 = P0[i, 1] + s * (P1[i, 1] - P0[i, 1]) - Q0[i, 1] - t * (Q1[i, 1] - Q0[i, 1])
-        d2 = P0[i, 2] + s * (P1[i, 2] - P0[i, 2]) - Q0[i, 2] - t * (Q1[i, 2] - Q0[i, 2])
-        dist[i] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        s_out[i] = s
-        t_out[i] = t
+    segment_distances_into(P0, P1, Q0, Q1, dist, s_out, t_out)
     return dist, s_out, t_out
 
 

@@ -1,164 +1,194 @@
 """Every kinematic term of one control tick in one compiled call (what
-:meth:`~drake_cable.model.robot.CableRobot.tick_terms` needs besides Drake's M, C, G).
+:meth:`~drake_cable.model.robot.CableRobot.update_tick_terms` needs besides Drake's M, C, G).
 
 From (q, q̇): the joint kinematics, the cable points, lengths, point Jacobians and L, the
 actuation matrix B = [−Lᵀ, A], the operational coordinates x, J and J̇q̇ (points' selected
 world axes, then the selected angles of the oriented frame; see
 :mod:`drake_cable.model.operational_space`), the cable and link segments, and the state in
-Drake's order for the plant context. Everything is written into the caller's arrays; the
-arithmetic is that of the separate kernels it calls, in the same order.
+Drake's order for the plant context. The robot's tables come in one bundle
+(:data:`TickStatic`), the outputs and scratch arrays in another (:data:`TickBuffers`); nothing
+is allocated.
 """
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
-from drake_cable.kernels.cables import cable_geometry, cable_jacobian_rows
+from drake_cable.kernels.cables import cable_geometry_into, cable_jacobian_rows_into
 from drake_cable.kernels.kinematics import (
-    angular_jacobian_and_bias,
-    body_poses,
-    cable_point_jacobians,
-    joint_kinematics,
-    point_bias,
-    point_jacobian,
-    segment_points,
+    angular_jacobian_and_bias_into,
+    body_poses_into,
+    cable_point_jacobians_into,
+    joint_kinematics_into,
+    point_bias_into,
+    point_jacobian_into,
+    segment_points_into,
 )
 from drake_cable.kernels.rotations import rotation_to_rpy
+from drake_cable.kernels.structs import define_struct
+
+#: A robot's tables for the tick: the joint tree (``KinematicTree.kernel_arguments``, revolute,
+#: ancestor_or_self), the cable routing (``CableTables``), the direct actuation matrix A (n, p),
+#: the operational space (``OperationalSpace.kernel_arguments``), the body segments and the
+#: model → Drake coordinate indices.
+TICK_STATIC_FIELDS = [
+    "order",
+    "parent",
+    "frame",
+    "axis",
+    "kind",
+    "revolute",
+    "ancestor_or_self",
+    "group_joint",
+    "group_on_path",
+    "point_group",
+    "point_local",
+    "point_fixed",
+    "pulley_slot",
+    "pulley_next",
+    "pulley_F",
+    "pulley_axis",
+    "pulley_R",
+    "pulley_cable",
+    "seg_start",
+    "seg_end",
+    "seg_cable",
+    "A",
+    "op_joint",
+    "op_offset",
+    "op_on_path",
+    "row_point",
+    "row_axis",
+    "orientation_joint",
+    "orientation_on_path",
+    "orientation_rotation",
+    "rotated",
+    "angle_axes",
+    "segment_joint",
+    "segment_local",
+    "q_index",
+    "v_index",
+]
+TickStaticType, TickStatic = define_struct("TickStatic", TICK_STATIC_FIELDS, __name__)
+
+#: The tick's outputs (the arrays of a :class:`~drake_cable.model.tick_terms.TickTerms`) and
+#: scratch: joint rotations R and positions p, group poses X, segment unit vectors u and
+#: lengths, a point's Jacobian and bias, the angular Jacobian and bias, the angles.
+TICK_BUFFER_FIELDS = [
+    "x_drake",
+    "R",
+    "p",
+    "joint_axes",
+    "joint_points",
+    "X",
+    "P",
+    "u",
+    "seg_len",
+    "lengths",
+    "Jp",
+    "L",
+    "B",
+    "x",
+    "J",
+    "Jdot_v",
+    "R_op",
+    "cable_segments",
+    "link_segments",
+    "Jt",
+    "bias_t",
+    "Jw",
+    "bias_w",
+    "point",
+    "angles",
+]
+TickBuffersType, TickBuffers = define_struct("TickBuffers", TICK_BUFFER_FIELDS, __name__)
 
 
 @njit(cache=True)
-def tick_kinematics(
-    q,
-    v,
-    # the joint tree (KinematicTree.kernel_arguments, revolute, ancestor_or_self)
-    order,
-    parent,
-    frame,
-    axis,
-    kind,
-    revolute,
-    ancestor_or_self,
-    # the cable routing (CableTables)
-    group_joint,
-    group_on_path,
-    point_group,
-    point_local,
-    point_fixed,
-    pulley_slot,
-    pulley_next,
-    pulley_F,
-    pulley_axis,
-    pulley_R,
-    pulley_cable,
-    seg_start,
-    seg_end,
-    seg_cable,
-    A,
-    # the operational space: per point its joint, offset and path; per point row its point and axis
-    op_joint,
-    op_offset,
-    op_on_path,
-    row_point,
-    row_axis,
-    orientation_joint,
-    orientation_on_path,
-    orientation_rotation,
-    rotated,
-    angle_axes,
-    # link segments
-    segment_joint,
-    segment_local,
-    with_segments,
-    # Drake's order
-    q_index,
-    v_index,
-    # outputs
-    x_drake,
-    P,
-    lengths,
-    Jp,
-    L,
-    B,
-    x,
-    J,
-    Jdot_v,
-    R_op,
-    cable_segments,
-    link_segments,
-    joint_axes,
-    joint_points,
-):
-    """Fill the output arrays (see the module docstring); ``angle_axes`` empty: no orientation
-    rows (``R_op`` is then left as it is)."""
+def tick_kinematics(st, out, q, v):
+    """Fill ``out`` (:data:`TickBuffers`) from (q, q̇) with the tables ``st``
+    (:data:`TickStatic`); link segments only if ``out.link_segments`` has rows, the
+    orientation rows (and ``out.R_op``) only if ``st.angle_axes`` is not empty."""
     n = q.shape[0]
-    m = L.shape[0]
-    R, p, a, o = joint_kinematics(q, order, parent, frame, axis, kind)
-    joint_axes[:] = a
-    joint_points[:] = o
-    X = body_poses(R, p, group_joint)
-    P_, u, _, lengths_ = cable_geometry(
-        X,
-        point_group,
-        point_local,
-        point_fixed,
-        pulley_slot,
-        pulley_next,
-        pulley_F,
-        pulley_axis,
-        pulley_R,
-        pulley_cable,
-        seg_start,
-        seg_end,
-        seg_cable,
-        m,
+    m = out.L.shape[0]
+    R, p, a, o = out.R, out.p, out.joint_axes, out.joint_points
+    joint_kinematics_into(q, st.order, st.parent, st.frame, st.axis, st.kind, R, p, a, o)
+    body_poses_into(R, p, st.group_joint, out.X)
+    P = out.P
+    cable_geometry_into(
+        out.X,
+        st.point_group,
+        st.point_local,
+        st.point_fixed,
+        st.pulley_slot,
+        st.pulley_next,
+        st.pulley_F,
+        st.pulley_axis,
+        st.pulley_R,
+        st.pulley_cable,
+        st.seg_start,
+        st.seg_end,
+        st.seg_cable,
+        P,
+        out.u,
+        out.seg_len,
+        out.lengths,
     )
-    P[:] = P_
-    lengths[:] = lengths_
-    Jp_ = cable_point_jacobians(P_, point_group, group_on_path, a, o, revolute)
-    Jp[:] = Jp_
-    L_ = cable_jacobian_rows(u, Jp_, seg_start, seg_end, seg_cable, m)
-    L[:] = L_
+    cable_point_jacobians_into(P, st.point_group, st.group_on_path, a, o, st.revolute, out.Jp)
+    L = out.L
+    cable_jacobian_rows_into(out.u, out.Jp, st.seg_start, st.seg_end, st.seg_cable, L)
+    B, A = out.B, st.A
     for i in range(n):
         for c in range(m):
-            B[i, c] = -L_[c, i]
+            B[i, c] = -L[c, i]
         for c in range(A.shape[1]):
             B[i, m + c] = A[i, c]
     # operational space: the point rows, then the angles
+    x, J, Jdot_v = out.x, out.J, out.Jdot_v
+    Jt, bias_t, point = out.Jt, out.bias_t, out.point
+    row_point, row_axis = st.row_point, st.row_axis
     row = 0
-    for k in range(op_joint.shape[0]):
-        j = op_joint[k]
-        point = R[j] @ op_offset[k] + p[j]
-        Jt = point_jacobian(point, a, o, revolute, op_on_path[k])
-        bias_t = point_bias(Jt, v, a, revolute, op_on_path[k], ancestor_or_self)
+    for k in range(st.op_joint.shape[0]):
+        j = st.op_joint[k]
+        off = st.op_offset[k]
+        point[:] = R[j] @ off + p[j]  # the same BLAS product as before the workspace
+        point_jacobian_into(point, a, o, st.revolute, st.op_on_path[k], Jt)
+        point_bias_into(Jt, v, a, st.revolute, st.op_on_path[k], st.ancestor_or_self, bias_t)
         while row < row_point.shape[0] and row_point[row] == k:
             ax = row_axis[row]
             x[row] = point[ax]
-            J[row] = Jt[ax]
+            for c in range(n):
+                J[row, c] = Jt[ax, c]
             Jdot_v[row] = bias_t[ax]
             row += 1
-    if angle_axes.shape[0] > 0:
-        Rb = R[orientation_joint]
-        if rotated:
-            R_op[:] = Rb @ orientation_rotation
+    axes = st.angle_axes
+    if axes.shape[0] > 0:
+        R_op = out.R_op
+        jo = st.orientation_joint
+        if st.rotated:
+            R_op[:] = R[jo] @ st.orientation_rotation
         else:
-            R_op[:] = Rb
-        Jw, bias_w = angular_jacobian_and_bias(v, a, revolute, orientation_on_path, ancestor_or_self)
-        angles = np.empty(3)
+            R_op[:] = R[jo]
+        Jw, bias_w, angles = out.Jw, out.bias_w, out.angles
+        angular_jacobian_and_bias_into(
+            v, a, st.revolute, st.orientation_on_path, st.ancestor_or_self, Jw, bias_w
+        )
         rotation_to_rpy(R_op, angles)
-        for i in range(angle_axes.shape[0]):
-            ax = angle_axes[i]
+        for i in range(axes.shape[0]):
+            ax = axes[i]
             x[row + i] = angles[ax]
-            J[row + i] = Jw[ax]
+            for c in range(n):
+                J[row + i, c] = Jw[ax, c]
             Jdot_v[row + i] = bias_w[ax]
-    S = seg_start.shape[0]
-    for s in range(S):
-        cable_segments[s, 0] = P_[seg_start[s]]
-        cable_segments[s, 1] = P_[seg_end[s]]
-    if with_segments and segment_joint.shape[0] > 0:
-        link_segments[:] = segment_points(R, p, segment_joint, segment_local)
-    nq = q_index.shape[0]
+    cs = out.cable_segments
+    for s in range(st.seg_start.shape[0]):
+        cs[s, 0] = P[st.seg_start[s]]
+        cs[s, 1] = P[st.seg_end[s]]
+    if out.link_segments.shape[0] > 0:
+        segment_points_into(R, p, st.segment_joint, st.segment_local, out.link_segments)
+    nq = st.q_index.shape[0]
+    xd = out.x_drake
     for i in range(nq):
-        x_drake[q_index[i]] = q[i]
-    for i in range(v_index.shape[0]):
-        x_drake[nq + v_index[i]] = v[i]
+        xd[st.q_index[i]] = q[i]
+    for i in range(st.v_index.shape[0]):
+        xd[nq + st.v_index[i]] = v[i]

@@ -11,9 +11,42 @@ import numpy as np
 from numba import njit
 
 from drake_cable.kernels.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
+from drake_cable.kernels.structs import define_struct
 
 #: ``mode`` of :func:`tracking_error_into`: no orientation rows, a full pose, a subset of angles.
 PLAIN, POSE, SUBSET = 0, 1, 2
+
+#: One law's tracking data: gains kp, kd (r,), the orientation ``mode``, ``rows`` and ``axes``,
+#: the position rows, W_q⁻¹ (n,) and the outputs e, b (r,) and q̈_T (n,).
+TRACKING_FIELDS = [
+    "kp",
+    "kd",
+    "mode",
+    "rows",
+    "axes",
+    "position_rows",
+    "w_inv",
+    "e",
+    "b",
+    "qdd_T",
+]
+TrackingDataType, TrackingData = define_struct("TrackingData", TRACKING_FIELDS, __name__)
+
+
+def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T) -> TrackingData:
+    """The bundle of :func:`track` for gains kp, kd (r,), writing into e, b (r,), q̈_T (n,)."""
+    return TrackingData(
+        np.ascontiguousarray(kp, dtype=float),
+        np.ascontiguousarray(kd, dtype=float),
+        int(mode),
+        np.asarray(rows, dtype=np.int64),
+        np.asarray(axes, dtype=np.int64),
+        np.asarray(position_rows, dtype=np.int64),
+        np.ascontiguousarray(w_inv, dtype=float),
+        e,
+        b,
+        qdd_T,
+    )
 
 
 @njit(cache=True)
@@ -79,19 +112,21 @@ def tracking_error_into(x, R, x_d, mode, rows, axes, e):
 
 
 @njit(cache=True)
-def track(x, R, J, Jdot_v, v, reference, kp, kd, mode, rows, axes, position_rows, w_inv, d, e, b, qdd_T):
-    """One tick's tracking: e (into ``e``), b = ẍ_d − J̇q̇ + K_d ė + K_p e (into ``b``) and q̈_T
-    (into ``qdd_T``). Returns (‖e_p‖, ‖e_o‖) of the position rows and the orientation rows
-    ``rows`` (NaN without orientation rows)."""
-    r = kp.shape[0]
-    tracking_error_into(x, R, reference[:r], mode, rows, axes, e)
+def track(td, x, R, J, Jdot_v, v, reference, d):
+    """One tick's tracking with the bundle ``td`` (:data:`TrackingData`): e, b = ẍ_d − J̇q̇ +
+    K_d ė + K_p e and q̈_T into ``td.e``, ``td.b``, ``td.qdd_T``. Returns (‖e_p‖, ‖e_o‖) of the
+    position rows and the orientation rows (NaN without orientation rows). The products are
+    the same (BLAS) as before the bundles, so that the traces stay bit-identical."""
+    r = td.kp.shape[0]
+    e, b = td.e, td.b
+    tracking_error_into(x, R, reference[:r], td.mode, td.rows, td.axes, e)
     e_dot = reference[r : 2 * r] - J @ v
-    b[:] = reference[2 * r :] - Jdot_v + kd * e_dot + kp * e
-    qdd_T[:] = tracking_target(J, b, w_inv, d)
-    ep = e[position_rows]
+    b[:] = reference[2 * r :] - Jdot_v + td.kd * e_dot + td.kp * e
+    td.qdd_T[:] = tracking_target(J, b, td.w_inv, d)
+    ep = e[td.position_rows]
     err_p = math.sqrt(np.dot(ep, ep))
     err_o = np.nan
-    if rows.shape[0] > 0:
-        eo = e[rows]
+    if td.rows.shape[0] > 0:
+        eo = e[td.rows]
         err_o = math.sqrt(np.dot(eo, eo))
     return err_p, err_o

@@ -25,7 +25,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
 from drake_cable.kernels.cables import cable_generalized_forces_at
 from drake_cable.kernels.kinematics import body_poses, joint_kinematics, point_jacobian
-from drake_cable.kernels.tick import tick_kinematics
+from drake_cable.kernels.tick import TICK_BUFFER_FIELDS, TickBuffers, TickStatic, tick_kinematics
 from drake_cable.model.cable_tables import build_cable_tables
 from drake_cable.model.cables import CableRouting, CableState
 from drake_cable.model.kinematic_tree import build_kinematic_tree
@@ -113,25 +113,27 @@ class CableRobot:
         self._segment_bodies = [self.info.bodies[b.name] for b in segment_bodies]
         self._segment_points = np.array([b.segment for b in segment_bodies]).reshape(-1, 2, 3)
         self._segment_joint = np.array([tree.joint_of(b.name) for b in segment_bodies], dtype=np.int64)
-        # the arguments of tick_kinematics after (q, v), up to its link segments
-        self._tick_static = (
-            *self._tree_arguments,
-            self._kernel_tree.revolute,
-            self._kernel_tree.ancestor_or_self,
-            tables.kernel.group_joint,
-            tables.kernel.group_on_path,
+        tree_kernel = self._kernel_tree
+        order, parent, frame, axis, kind = self._tree_arguments
+        tk = tables.kernel
+        self._tick_static = TickStatic(
+            order,
+            parent,
+            frame,
+            axis,
+            kind,
+            tree_kernel.revolute,
+            tree_kernel.ancestor_or_self,
+            tk.group_joint,
+            tk.group_on_path,
             *tables.geometry_arguments[:-1],
             self._A,
             *self.operational_space.kernel_arguments,
             self._segment_joint,
-            np.ascontiguousarray(self._segment_points, dtype=float),
-        )
-        self._drake_index = (
+            np.ascontiguousarray(self._segment_points, dtype=float).reshape(-1, 2, 3),
             np.asarray(self.info.q_index, dtype=np.int64),
             np.asarray(self.info.v_index, dtype=np.int64),
         )
-        self._x_drake = np.zeros(2 * self.n)  # the tick's state in Drake's order
-        self._no_rotation = np.eye(3)  # R_op's place for spaces without orientation rows
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
         check_mass_matrix(spec, self.coordinate_names, self.mass_matrix(self.q_initial))
@@ -310,31 +312,58 @@ class CableRobot:
         (``link_segments=False``: no body segments, ``link_segments`` stays empty)."""
         n, m, r = self.n, self.m, self.r
         t = self._kernel_tables
-        N, S = len(t.point_kind), len(t.segment_start)
+        N, S, G = len(t.point_kind), len(t.segment_start), len(t.group_joint)
         k = len(self._segment_joint) if link_segments else 0
-        has_R = self.operational_space.has_orientation
-        terms = TickTerms(
+        arrays = {
+            "x_drake": np.zeros(2 * n),
+            "R": np.zeros((n, 3, 3)),
+            "p": np.zeros((n, 3)),
+            "joint_axes": np.zeros((n, 3)),
+            "joint_points": np.zeros((n, 3)),
+            "X": np.zeros((G, 3, 4)),
+            "P": np.zeros((N, 3)),
+            "u": np.zeros((S, 3)),
+            "seg_len": np.zeros(S),
+            "lengths": np.zeros(m),
+            "Jp": np.zeros((N, 3, n)),
+            "L": np.zeros((m, n)),
+            "B": np.zeros((n, m + self.p)),
+            "x": np.zeros(r),
+            "J": np.zeros((r, n)),
+            "Jdot_v": np.zeros(r),
+            "R_op": np.eye(3),
+            "cable_segments": np.zeros((S, 2, 3)),
+            "link_segments": np.zeros((k, 2, 3)),
+            "Jt": np.zeros((3, n)),
+            "bias_t": np.zeros(3),
+            "Jw": np.zeros((3, n)),
+            "bias_w": np.zeros(3),
+            "point": np.zeros(3),
+            "angles": np.zeros(3),
+        }
+        return TickTerms(
             q=np.zeros(n),
             v=np.zeros(n),
             M=np.zeros((n, n)),
             C=np.zeros(n),
             G=np.zeros(n),
-            L=np.zeros((m, n)),
-            lengths=np.zeros(m),
-            B=np.zeros((n, m + self.p)),
-            x=np.zeros(r),
-            J=np.zeros((r, n)),
-            Jdot_v=np.zeros(r),
-            R=np.eye(3) if has_R else None,
-            cable_segments=np.zeros((S, 2, 3)),
+            L=arrays["L"],
+            lengths=arrays["lengths"],
+            B=arrays["B"],
+            x=arrays["x"],
+            J=arrays["J"],
+            Jdot_v=arrays["Jdot_v"],
+            R=arrays["R_op"] if self.operational_space.has_orientation else None,
+            cable_segments=arrays["cable_segments"],
             segment_cable=t.segment_cable,
-            cable_points=np.zeros((N, 3)),
-            cable_point_jacobians=np.zeros((N, 3, n)),
-            link_segments=np.zeros((k, 2, 3)),
-            joint_axes=np.zeros((n, 3)),
-            joint_points=np.zeros((n, 3)),
+            cable_points=arrays["P"],
+            cable_point_jacobians=arrays["Jp"],
+            link_segments=arrays["link_segments"],
+            joint_axes=arrays["joint_axes"],
+            joint_points=arrays["joint_points"],
+            buffers=TickBuffers(*(arrays[name] for name in TICK_BUFFER_FIELDS)),
+            x_drake=arrays["x_drake"],
         )
-        return terms
 
     def update_tick_terms(self, terms: TickTerms, q: np.ndarray, v: np.ndarray) -> TickTerms:
         """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
@@ -342,40 +371,18 @@ class CableRobot:
         ``q`` and ``v`` must be float arrays of shape (n,) (no checks: the control tick's path)."""
         terms.q = q
         terms.v = v
-        x_drake = self._x_drake
-        tick_kinematics(
-            q,
-            v,
-            *self._tick_static,
-            len(terms.link_segments) > 0,
-            *self._drake_index,
-            x_drake,
-            terms.cable_points,
-            terms.lengths,
-            terms.cable_point_jacobians,
-            terms.L,
-            terms.B,
-            terms.x,
-            terms.J,
-            terms.Jdot_v,
-            self._no_rotation if terms.R is None else terms.R,
-            terms.cable_segments,
-            terms.link_segments,
-            terms.joint_axes,
-            terms.joint_points,
-        )
+        tick_kinematics(self._tick_static, terms.buffers, q, v)
         ctx = self._ctx
         plant = self.plant
-        plant.SetPositionsAndVelocities(ctx, x_drake)
+        plant.SetPositionsAndVelocities(ctx, terms.x_drake)
         self._q_key = self._v_key = None
-        M = plant.CalcMassMatrix(ctx)
         if self.info.identity:
-            terms.M = M
+            terms.M = plant.CalcMassMatrix(ctx)
             terms.C = plant.CalcBiasTerm(ctx)
             terms.G = -plant.CalcGravityGeneralizedForces(ctx)
         else:
             index = self.info.v_index
-            terms.M = M[np.ix_(index, index)]
+            terms.M = plant.CalcMassMatrix(ctx)[np.ix_(index, index)]
             terms.C = plant.CalcBiasTerm(ctx)[index]
             terms.G = -plant.CalcGravityGeneralizedForces(ctx)[index]
         return terms

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,9 @@ class TickTerms:
             (zero for world and pulley points).
         link_segments: (k, 2, 3) world end points of the configured body segments.
         joint_axes: (n, 3) world axes of the joints. joint_points: (n, 3) their world points.
+        buffers: the same arrays (and scratch) bundled for the compiled tick
+            (:data:`drake_cable.kernels.tick.TickBuffers`); x_drake: (2n,) the state in
+            Drake's order, as last set on the robot's plant context.
     """
 
     q: np.ndarray
@@ -49,3 +52,5 @@ class TickTerms:
     link_segments: np.ndarray
     joint_axes: np.ndarray
     joint_points: np.ndarray
+    buffers: object = field(default=None, repr=False, compare=False)
+    x_drake: np.ndarray | None = field(default=None, repr=False, compare=False)

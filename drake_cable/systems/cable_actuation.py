@@ -32,7 +32,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_cable.config.checks import one_of
 from drake_cable.config.simulation import FORCE_MODES
-from drake_cable.kernels.actuation import applied_generalized_forces
+from drake_cable.kernels.actuation import ActuationData, applied_generalized_forces
 from drake_cable.kernels.cables import cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
@@ -68,6 +68,30 @@ class CableActuation(LeafSystem):
             esf.p_BoBq_B = _ZERO3
             self._forces.append(esf)
         self._with_cables = force_mode == "generalized"  # −Lᵀf on the generalized-force port
+        n, G, N, S = robot.n, len(tables.group_joint), len(tables.point_kind), len(tables.segment_start)
+        self._data = ActuationData(
+            self._q_index_all,
+            self._v_index,
+            self._actuated_v,
+            robot.m,
+            self._with_cables,
+            *self._tree,
+            tables.group_joint,
+            tables.group_on_path,
+            *self._tables[:-1],
+            np.zeros(n),
+            np.zeros((n, 3, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((G, 3, 4)),
+            np.zeros((N, 3)),
+            np.zeros((S, 3)),
+            np.zeros(S),
+            np.zeros(robot.m),
+            np.zeros((G, 6)),
+            np.zeros(n),
+        )
         self._m = robot.m
         self._nq = self._plant.num_positions()
         nv = self._plant.num_velocities()
@@ -104,22 +128,10 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        with_cables = self._with_cables
-        finite = applied_generalized_forces(
-            self._state.Eval(context) if with_cables else self._no_state,
-            self._q_index_all,
-            self._v_index,
-            self._actuated_v,
-            self._m,
-            self._actuation.Eval(context),
-            with_cables,
-            self._tree,
-            self._group_joint,
-            self._group_on_path,
-            self._tables,
-            output.get_mutable_value(),  # written in place
-        )
-        if not finite:
+        x = self._state.Eval(context) if self._with_cables else self._no_state
+        if not applied_generalized_forces(
+            self._data, x, self._actuation.Eval(context), output.get_mutable_value()
+        ):
             self._raise_undefined(context)
 
     def _raise_undefined(self, context) -> None:

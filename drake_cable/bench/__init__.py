@@ -1,0 +1,30 @@
+"""Benchmarks behind ``drake-cable bench ...``: medians and p99s of repeated timings, and the
+ratios the performance goals are stated in, each measured within one run of one command.
+
+* :mod:`~drake_cable.bench.model` — one tick's model terms, the cable force system, a plant step;
+* :mod:`~drake_cable.bench.controller` — the tick against its floor (one daqp solve plus one
+  Drake update of M, C, G) and a run against the bare plant (:mod:`~drake_cable.bench.plant`);
+* :mod:`~drake_cable.bench.ilc` — ILC rollouts per second of the executors;
+* :mod:`~drake_cable.bench.hardware` — the real-time hardware loop against the emulated arm.
+
+Timings are wall-clock on a possibly shared machine (:mod:`~drake_cable.bench.timing`).
+"""
+
+from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller
+from drake_cable.bench.hardware import bench_hardware
+from drake_cable.bench.ilc import bench_ilc
+from drake_cable.bench.model import ROBOTS, bench_model
+from drake_cable.bench.timing import format_table, loop_speed_figure, stats_us, time_calls
+
+__all__ = [
+    "CONTROLLER_SCENARIOS",
+    "ROBOTS",
+    "bench_controller",
+    "bench_hardware",
+    "bench_ilc",
+    "bench_model",
+    "format_table",
+    "loop_speed_figure",
+    "stats_us",
+    "time_calls",
+]
