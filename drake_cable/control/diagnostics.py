@@ -8,6 +8,8 @@ own entries by name (see :class:`~drake_cable.control.avoidance.AvoidanceResult`
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 from pydrake.common.containers import namedview
 
@@ -15,6 +17,7 @@ __all__ = [
     "DIAGNOSTIC_FIELDS",
     "DIAGNOSTIC_INDEX",
     "FAILED",
+    "FIELD",
     "INFEASIBLE",
     "NONFINITE",
     "OK",
@@ -50,13 +53,18 @@ TIMING_FIELDS = ("solve_time", "tick_time")
 _NAN_FIELDS = ("manipulability", "delta_min", "joint_limit_margin", "orientation_error")
 
 ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_FIELDS)
-#: The index of each entry in the vector (for writing a tick's entries without a view).
-DIAGNOSTIC_INDEX = {name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)}
-_TEMPLATE = np.zeros(len(DIAGNOSTIC_FIELDS))
-_TEMPLATE[[DIAGNOSTIC_INDEX[name] for name in _NAN_FIELDS]] = np.nan
+#: The index of each entry (``diag[FIELD.tick_time]``): the controller's tick writes by index,
+#: which costs a fraction of a named view's attribute setter; readers use the named view.
+FIELD = SimpleNamespace(**{name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)})
+
+#: The same as a dict (name → index), for writing entries named at run time.
+DIAGNOSTIC_INDEX = dict(vars(FIELD))
+
+_FRESH = np.zeros(len(DIAGNOSTIC_FIELDS))
+_FRESH[[getattr(FIELD, name) for name in _NAN_FIELDS]] = np.nan
 
 
 def new_diagnostics() -> np.ndarray:
-    """A fresh diagnostics vector: zeros, NaN where a term is absent (write entries by
-    :data:`DIAGNOSTIC_INDEX`, read them through :data:`ControllerDiagnostics`)."""
-    return _TEMPLATE.copy()
+    """A fresh diagnostics vector (plain array, indexed by :data:`FIELD`): zeros, NaN where a
+    term is absent."""
+    return _FRESH.copy()

@@ -5,6 +5,10 @@ g_f = aᵀ W_a a, g_a = ‖q̈ − q̈_A‖², i.e. (up to a constant, halved)
 
     ½ zᵀ H z + cᵀ z,  H = blkdiag((1 + β) I_n, α W_a),  c = [−(q̈_T + β q̈_A); 0].
 
+Further cost terms (``costs``: the null-space term of :mod:`~drake_cable.control.null_space`)
+add their Hessian γ NᵀN to the q̈ block of H and their gradient to c; without any, H and c are
+exactly the above.
+
 Constraints: the EoM M q̈ − B a = −C − G (n rows), bounds a_min ≤ a ≤ a_max (q̈ free), and
 ``max_hard_rows`` general rows lb ≤ A_in z ≤ ub for the avoidance functions' hard rows
 (∇h T_s q̈ ≥ ε − ∇h q̇; an unused row is 0 with lb = −∞).
@@ -76,6 +80,7 @@ class ReactiveQP:
             self._lower,
             self._sense,
         )
+        self._dense_qq = False  # the q̈ block holds off-diagonal entries from cost terms
         # The program: built once, bindings kept and updated in place.
         self.program = MathematicalProgram()
         self.z = self.program.NewContinuousVariables(nz, "z")
@@ -89,7 +94,9 @@ class ReactiveQP:
         )
         self._program_stale = True
 
-    def update(self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows=None) -> None:
+    def update(
+        self, *, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, hard_rows=None, costs=()
+    ) -> None:
         """Write one tick's data.
 
         Args:
@@ -101,12 +108,18 @@ class ReactiveQP:
             hard_rows: list of (row (n,), lower bound) for ∇h T_s q̈ ≥ lower (at most
                 max_hard_rows); None: the first ``n_active`` rows already in ``hard_A``,
                 ``hard_lower``.
+            costs: further cost terms on q̈, each with ``hessian()`` (n, n) and ``gradient(H)`` (n,)
+                (e.g. :class:`~drake_cable.control.null_space.NullSpaceCost`).
         """
         if hard_rows is not None:
             for i, (row, lower) in enumerate(hard_rows):
                 self.hard_A[i] = row
                 self.hard_lower[i] = lower
             self.n_active = len(hard_rows)
+        n = self.n
+        if self._dense_qq:  # assemble writes only the diagonal of the q̈ block
+            self.H[:n, :n] = 0.0
+            self._dense_qq = False
         assemble(
             self._arrays,
             M,
@@ -122,6 +135,11 @@ class ReactiveQP:
             W_a,
             self.n_active,
         )
+        for term in costs:  # after the paper's H and c, in the same order as before
+            Hk = term.hessian()
+            self.H[:n, :n] += Hk
+            self.c[:n] += term.gradient(Hk)
+            self._dense_qq = True
         self._program_stale = True
 
     def daqp_arrays(self):

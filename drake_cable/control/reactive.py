@@ -7,12 +7,18 @@ Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, 
    law's own :class:`~drake_cable.model.tick_terms.TickTerms`);
 2. tracking: e, b and q̈_T (:mod:`~drake_cable.control.tracking`);
 3. avoidance: each function's q̈_a, weight and hard row; q̈_A = Σ w_i q̈_a,i;
-4. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
+4. further cost terms: the null-space damping / posture term when its weight is > 0
+   (:mod:`~drake_cable.control.null_space`);
+5. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
    (:mod:`~drake_cable.control.solvers`).
 
 Each step is one compiled call (:mod:`drake_cable.kernels`) on arrays the law allocates once;
 what is left in Python is the order of the steps, the avoidance functions' results and the
 solver call. A failed solve or a non-finite input is reported (status and reason), never raised.
+
+The manipulability term needs cable-driven coordinates (K(q) is a property of their cable
+Jacobian): on a robot with none (no cables, or every joint motor-driven, p = n) it is left out
+and :attr:`ReactiveLaw.notes` says so; such a robot runs on its joint efforts alone.
 """
 
 import math
@@ -34,6 +40,7 @@ from drake_cable.control.diagnostics import (
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
+from drake_cable.control.null_space import NullSpaceDamping
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
 from drake_cable.kernels.qp import all_finite
@@ -72,9 +79,14 @@ class StepResult:
 
 
 class ReactiveLaw:
-    """The reactive controller's tick, for one robot and one settings object."""
+    """The reactive controller's tick, for one robot and one settings object.
 
-    def __init__(self, robot, settings: ControllerSettings):
+    ``posture``: the null-space term's q_P when its settings give none (the run's start pose;
+    default the model's q_initial). ``notes``: terms left out because the robot has no use for
+    them (e.g. manipulability without cable-driven coordinates).
+    """
+
+    def __init__(self, robot, settings: ControllerSettings, posture=None):
         self.robot = robot
         self.settings = settings
         problems = settings.problems()
@@ -107,9 +119,26 @@ class ReactiveLaw:
             )
         if settings.joint_limits.enabled:
             self.avoidances.append(JointLimitAvoidance(robot, settings.joint_limits, self.period, self.form))
+        self.notes = []
         if settings.manipulability.enabled:  # last: its finite differences move the context
-            self.avoidances.append(
-                ManipulabilityAvoidance(robot, settings.manipulability, self.period, self.form)
+            if robot.m == 0 or len(robot.cable_driven_coordinates) == 0:
+                what = (
+                    "no cables"
+                    if robot.m == 0
+                    else "no cable-driven coordinates (every joint is motor-driven)"
+                )
+                self.notes.append(f"manipulability: left out, {robot.name} has {what}, so K(q) is undefined")
+            else:
+                self.avoidances.append(
+                    ManipulabilityAvoidance(robot, settings.manipulability, self.period, self.form)
+                )
+        self.pinv_damping = settings.pseudoinverse_damping
+        self.costs = []
+        if settings.null_space.weight > 0.0:
+            self.costs.append(
+                NullSpaceDamping(
+                    robot, settings.null_space, self.period, self.w_inv, posture, self.pinv_damping
+                )
             )
         self._needs_links = settings.interference.enabled
         self.qp = ReactiveQP(robot.n, na, len(self.avoidances))
@@ -130,6 +159,7 @@ class ReactiveLaw:
             np.zeros(r),
             np.zeros(r),
             self._qdd_T,
+            self.pinv_damping,
         )
         self._no_rotation = np.eye(3)
 
@@ -176,6 +206,7 @@ class ReactiveLaw:
                 k += 1
         qp.n_active = k
         qdd_A = combine(results, n, self.form)
+        costs = [term.evaluate(terms) for term in self.costs]
         diag[_HARD_ROWS] = k
         qp.update(
             M=terms.M,
@@ -189,6 +220,7 @@ class ReactiveLaw:
             alpha=alpha,
             beta=beta,
             W_a=self.w_a,
+            costs=costs,
         )
         sol = self.backend.solve(qp)
         diag[_SOLVER_FLAG] = sol.exit_flag

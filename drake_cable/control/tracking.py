@@ -3,6 +3,12 @@
     e = x_d − x,   b = ẍ_d − J̇q̇ + K_d ė + K_p e                        (eq. for b)
     q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b,   J_W⁺ = W_q⁻¹ Jᵀ (J W_q⁻¹ Jᵀ)⁻¹    (eqs. for q̈_c, q̈_cN)
 
+**Damped pseudo-inverse** (``ControllerSettings.pseudoinverse_damping`` δ > 0; ours, 0 in the
+paper's scenarios): J_W⁺ = W_q⁻¹Jᵀ(J W_q⁻¹Jᵀ + λ²I)⁻¹ with λ² = δ² tr(J W_q⁻¹Jᵀ)/r, the damped
+least squares of Nakamura & Hanafusa / Wampler. Near a singular pose (a straight arm whose tip
+cannot move along itself) the exact inverse turns a small error along the lost direction into
+huge joint accelerations; the damped one gives up that direction smoothly instead.
+
 The orientation rows of x (roll, pitch, yaw, R = Rz·Ry·Rx) use rotation matrices, never
 differences of Euler angles: e_o = log(R_d Rᵀ)^∨, the rotation vector taking the current
 orientation R to the desired R_d in world axes; ė_o = ω_d − ω with ω = J_o q̇ the world angular
@@ -26,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_cable.kernels.tracking import inverse_gram
+from drake_cable.kernels.tracking import damped_inverse_gram, inverse_gram
 from drake_cable.kernels.tracking import tracking_target as _tracking_target
 from drake_cable.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
 
@@ -72,13 +78,26 @@ def commanded_acceleration(terms, reference: np.ndarray, kp: np.ndarray, kd: np.
     return xdd_d - terms.Jdot_v + kd * e_dot + kp * e, e
 
 
-def weighted_pseudoinverse(J: np.ndarray, w_inv: np.ndarray) -> np.ndarray:
+def weighted_pseudoinverse(J: np.ndarray, w_inv: np.ndarray, damping: float = 0.0) -> np.ndarray:
     """J_W⁺ = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹ for diagonal W = diag(1/w_inv); a pseudo-inverse replaces the
-    inverse where JW⁻¹Jᵀ is singular (J loses rank)."""
-    JWi, Ginv = inverse_gram(np.ascontiguousarray(J), w_inv)
+    inverse where JW⁻¹Jᵀ is singular (J loses rank). ``damping`` δ > 0: the damped inverse
+    W⁻¹Jᵀ(JW⁻¹Jᵀ + λ²I)⁻¹, λ² = δ² tr(JW⁻¹Jᵀ)/r (module docstring)."""
+    if damping > 0.0:
+        JWi, Ginv = damped_inverse_gram(np.ascontiguousarray(J), w_inv, damping * damping)
+    else:
+        JWi, Ginv = inverse_gram(np.ascontiguousarray(J), w_inv)
     return JWi.T @ Ginv
 
 
-def tracking_target(J: np.ndarray, b: np.ndarray, w_inv: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b with D = diag(d)."""
-    return _tracking_target(np.ascontiguousarray(J), np.ascontiguousarray(b), w_inv, np.ascontiguousarray(d))
+def tracking_target(
+    J: np.ndarray, b: np.ndarray, w_inv: np.ndarray, d: np.ndarray, damping: float = 0.0
+) -> np.ndarray:
+    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b with D = diag(d) (TCST 2023 eqs. (20), (22), (23));
+    ``damping`` δ > 0: with the damped J_W⁺ of the module docstring."""
+    return _tracking_target(
+        np.ascontiguousarray(J),
+        np.ascontiguousarray(b),
+        w_inv,
+        np.ascontiguousarray(d),
+        damping * damping,
+    )

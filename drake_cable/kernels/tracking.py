@@ -17,7 +17,8 @@ from drake_cable.kernels.structs import define_struct
 PLAIN, POSE, SUBSET = 0, 1, 2
 
 #: One law's tracking data: gains kp, kd (r,), the orientation ``mode``, ``rows`` and ``axes``,
-#: the position rows, W_q⁻¹ (n,) and the outputs e, b (r,) and q̈_T (n,).
+#: the position rows, W_q⁻¹ (n,), the outputs e, b (r,) and q̈_T (n,), and δ² of the damped
+#: pseudo-inverse (0: the exact one).
 TRACKING_FIELDS = [
     "kp",
     "kd",
@@ -29,12 +30,14 @@ TRACKING_FIELDS = [
     "e",
     "b",
     "qdd_T",
+    "delta2",
 ]
 TrackingDataType, TrackingData = define_struct("TrackingData", TRACKING_FIELDS, __name__)
 
 
-def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T) -> TrackingData:
-    """The bundle of :func:`track` for gains kp, kd (r,), writing into e, b (r,), q̈_T (n,)."""
+def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T, damping=0.0) -> TrackingData:
+    """The bundle of :func:`track` for gains kp, kd (r,), writing into e, b (r,), q̈_T (n,);
+    ``damping`` δ of the damped pseudo-inverse (0: the exact one)."""
     return TrackingData(
         np.ascontiguousarray(kp, dtype=float),
         np.ascontiguousarray(kd, dtype=float),
@@ -46,6 +49,7 @@ def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T) -
         e,
         b,
         qdd_T,
+        float(damping) ** 2,
     )
 
 
@@ -78,9 +82,26 @@ def inverse_gram(J, w_inv):
 
 
 @njit(cache=True)
-def tracking_target(J, b, w_inv, d):
-    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b, D = diag(d) (J, b, w_inv, d contiguous)."""
-    JWi, G_inv = inverse_gram(J, w_inv)
+def damped_inverse_gram(J, w_inv, delta2):
+    """(J W⁻¹, (J W⁻¹ Jᵀ + λ² I)⁻¹), λ² = δ² tr(J W⁻¹ Jᵀ)/r (a pseudo-inverse if that is
+    singular): the damped least-squares inverse of :mod:`drake_cable.control.tracking`."""
+    JWi = J * w_inv
+    G = JWi @ J.T
+    r = G.shape[0]
+    lam2 = delta2 * np.trace(G) / r
+    for i in range(r):
+        G[i, i] += lam2
+    return JWi, np.linalg.pinv(G, rcond=1e-12) if lam2 <= 0.0 else np.linalg.inv(G)
+
+
+@njit(cache=True)
+def tracking_target(J, b, w_inv, d, delta2):
+    """q̈_T = J_W⁺ b + (I − J_W⁺ J) D J_W⁺ b, D = diag(d) (J, b, w_inv, d contiguous); with
+    ``delta2`` = δ² > 0 the damped J_W⁺ (:func:`damped_inverse_gram`), else the exact one."""
+    if delta2 > 0.0:
+        JWi, G_inv = damped_inverse_gram(J, w_inv, delta2)
+    else:
+        JWi, G_inv = inverse_gram(J, w_inv)
     Ginv = np.ascontiguousarray(G_inv)
     JWt = np.ascontiguousarray(JWi.T)
     base = JWt @ (Ginv @ b)
@@ -122,7 +143,7 @@ def track(td, x, R, J, Jdot_v, v, reference, d):
     tracking_error_into(x, R, reference[:r], td.mode, td.rows, td.axes, e)
     e_dot = reference[r : 2 * r] - J @ v
     b[:] = reference[2 * r :] - Jdot_v + td.kd * e_dot + td.kp * e
-    td.qdd_T[:] = tracking_target(J, b, td.w_inv, d)
+    td.qdd_T[:] = tracking_target(J, b, td.w_inv, d, td.delta2)
     ep = e[td.position_rows]
     err_p = math.sqrt(np.dot(ep, ep))
     err_o = np.nan

@@ -8,7 +8,7 @@ body pose per group per evaluation. Consecutive points of one cable form a **seg
 (base end first).
 
 Read by the compiled cable kernels (:mod:`drake_cable.model.cables`,
-:mod:`drake_cable.model.cable_derivatives`), by :class:`~drake_cable.model.cables.CableRouting`
+:mod:`drake_cable.kernels.cable_derivatives`), by :class:`~drake_cable.model.cables.CableRouting`
 and by the cable force system. The arrays are read-only; :attr:`CableTables.kernel` holds
 writable copies for the compiled kernels (numba dispatches read-only arrays more slowly).
 """

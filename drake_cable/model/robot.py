@@ -389,7 +389,7 @@ class CableRobot:
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
         """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see
-        :mod:`drake_cable.model.cable_derivatives`)."""
+        :mod:`drake_cable.kernels.cable_derivatives`)."""
         t = self._kernel_tables
         tree = self._kernel_tree
         return cable_jacobian_derivative(
@@ -413,7 +413,7 @@ class CableRobot:
 
     def joint_kinematics(self, q: np.ndarray):
         """(R, p, a, o) of every joint's child body at q (model order), see
-        :func:`drake_cable.model.kinematics.joint_kinematics`."""
+        :func:`drake_cable.kernels.kinematics.joint_kinematics`."""
         order, parent, frame, axis, kind = self._tree_arguments
         return joint_kinematics(np.asarray(q, dtype=float), order, parent, frame, axis, kind)
 
