@@ -85,11 +85,23 @@ def _cmd_bench(args) -> int:
         )
         return 0
     if args.what == "controller":
-        repeats = args.repeats or 1
+        repeats = args.repeats or 3
+        loop_before = bench.loop_speed_figure()
         rows = bench.bench_controller(repeats=repeats, duration=args.duration)
+        loop_after = bench.loop_speed_figure()
         print(
             bench.format_table(
                 rows, f"reactive controller, all avoidance terms on ({repeats} run(s) each)", "ms"
+            )
+        )
+        print()
+        print(
+            bench.format_table(
+                bench.summarize_controller(rows),
+                f"ranges over the runs: tick and floor (one daqp solve + one Drake M, C, G update) "
+                f"replayed in one loop on each run's states; rollout and bare plant; loop-speed "
+                f"figure {loop_before:.2f} s before, {loop_after:.2f} s after",
+                "",
             )
         )
         return 0
@@ -487,7 +499,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--repeats",
         type=int,
-        help="calls (model, default 2000), runs (controller, hardware: default 1) or rollouts (ilc, default 8)",
+        help="calls (model, default 2000), runs (controller: default 3, hardware: default 1) or rollouts (ilc, default 8)",
     )
     p.add_argument("--duration", type=float, help="controller, ilc, hardware: shorten the runs [s]")
     p.add_argument(

@@ -5,12 +5,13 @@ ratios the performance goals are stated in, each measured within one run of one 
 * :mod:`~drake_cable.bench.controller` — the tick against its floor (one daqp solve plus one
   Drake update of M, C, G) and a run against the bare plant (:mod:`~drake_cable.bench.plant`);
 * :mod:`~drake_cable.bench.ilc` — ILC rollouts per second of the executors;
+* :mod:`~drake_cable.bench.plant` — the bare plant, replaying a run's generalized forces;
 * :mod:`~drake_cable.bench.hardware` — the real-time hardware loop against the emulated arm.
 
 Timings are wall-clock on a possibly shared machine (:mod:`~drake_cable.bench.timing`).
 """
 
-from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller
+from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller, summarize_controller
 from drake_cable.bench.hardware import bench_hardware
 from drake_cable.bench.ilc import bench_ilc
 from drake_cable.bench.model import ROBOTS, bench_model
@@ -26,5 +27,6 @@ __all__ = [
     "format_table",
     "loop_speed_figure",
     "stats_us",
+    "summarize_controller",
     "time_calls",
 ]

@@ -22,7 +22,7 @@ import daqp
 import numpy as np
 
 from drake_cable.bench.plant import time_bare_plant
-from drake_cable.bench.timing import percentiles
+from drake_cable.bench.timing import percentiles, span
 from drake_cable.closed_loop import build_closed_loop
 from drake_cable.control.diagnostics import ControllerDiagnostics
 from drake_cable.run_loop import simulate
@@ -121,3 +121,24 @@ def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=
                 }
             )
     return rows
+
+
+def summarize_controller(rows: list[dict]) -> list[dict]:
+    """Per robot, the ranges (lo-hi over the runs) of the replayed tick and floor p50s, tick ÷
+    floor, and rollout ÷ bare plant (the figures the performance goals are stated in)."""
+    out = []
+    for robot in dict.fromkeys(r["robot"] for r in rows):
+        mine = [r for r in rows if r["robot"] == robot]
+        out.append(
+            {
+                "robot": robot,
+                "runs": len(mine),
+                "tick_p50_ms": span(r["tick_ms"][0] for r in mine),
+                "floor_p50_ms": span(r["floor_ms"][0] for r in mine),
+                "tick_over_floor": span(r["tick_over_floor"] for r in mine),
+                "rollout_s": span(r["rollout_s"] for r in mine),
+                "bare_plant_s": span(r["bare_plant_s"] for r in mine),
+                "rollout_over_bare": span(r["rollout_over_bare"] for r in mine),
+            }
+        )
+    return out

@@ -33,15 +33,15 @@ def recorded_generalized_forces(robot, trace: dict) -> np.ndarray:
     return out
 
 
-def time_bare_plant(built, trace: dict) -> float:
-    """Seconds to integrate the bare plant over the run of ``trace`` (a run of ``built``): at
-    each tick the recorded state is set and the plant advanced to the next tick under that
-    tick's recorded generalized force (so that it follows the run instead of drifting open
-    loop), with ``built``'s integrator settings."""
+def replay_bare_plant(built, trace: dict) -> tuple[float, np.ndarray]:
+    """(seconds, ends): the bare plant integrated over the run of ``trace`` (a run of
+    ``built``): at each tick the recorded state is set and the plant advanced to the next tick
+    under that tick's recorded generalized force (so that it follows the run instead of
+    drifting open loop), with ``built``'s integrator settings. ``ends`` (K, nq + nv): the
+    state reached at the end of each tick's period, Drake's order. Only the advancing is
+    timed."""
     robot = built.robot
     times = np.asarray(trace["t"])
-    if len(times) < 2:
-        return float("nan")
     period = built.period
     forces = recorded_generalized_forces(robot, trace)
     builder = DiagramBuilder()
@@ -62,9 +62,20 @@ def time_bare_plant(built, trace: dict) -> float:
             np.array([robot.info.to_drake_v(v) for v in trace["v"]]),
         ]
     )
+    ends = np.empty_like(states)
     simulator.Initialize()
-    t0 = time.perf_counter()
+    elapsed = 0.0
     for k in range(len(times)):
         plant.SetPositionsAndVelocities(plant_context, states[k])
-        simulator.AdvanceTo((k + 1) * period)
-    return time.perf_counter() - t0
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(times[k] + period)
+        elapsed += time.perf_counter() - t0
+        ends[k] = plant.GetPositionsAndVelocities(plant_context)
+    return elapsed, ends
+
+
+def time_bare_plant(built, trace: dict) -> float:
+    """Seconds of :func:`replay_bare_plant` (NaN for a run of fewer than two ticks)."""
+    if len(trace["t"]) < 2:
+        return float("nan")
+    return replay_bare_plant(built, trace)[0]
