@@ -15,6 +15,7 @@ from pydrake.common.containers import namedview
 
 __all__ = [
     "DIAGNOSTIC_FIELDS",
+    "DIAGNOSTIC_INDEX",
     "FAILED",
     "FIELD",
     "GEOMETRY",
@@ -62,6 +63,9 @@ ControllerDiagnostics = namedview("ControllerDiagnostics", DIAGNOSTIC_FIELDS)
 #: The index of each entry (``diag[FIELD.tick_time]``): the controller's tick writes by index,
 #: which costs a fraction of a named view's attribute setter; readers use the named view.
 FIELD = SimpleNamespace(**{name: i for i, name in enumerate(DIAGNOSTIC_FIELDS)})
+
+#: The same as a dict (name → index), for writing entries named at run time.
+DIAGNOSTIC_INDEX = dict(vars(FIELD))
 
 _FRESH = np.zeros(len(DIAGNOSTIC_FIELDS))
 _FRESH[[getattr(FIELD, name) for name in _NAN_FIELDS]] = np.nan

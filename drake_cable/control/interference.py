@@ -20,13 +20,8 @@ The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 import numpy as np
 
 from drake_cable.config.controller import InterferenceSettings
-from drake_cable.control.avoidance import (
-    AvoidanceResult,
-    avoiding_acceleration,
-    hard_row_active,
-    sigmoid_weight,
-)
-from drake_cable.control.segments import segment_distances
+from drake_cable.control.avoidance import AvoidanceResult
+from drake_cable.kernels import avoidance as kernels
 
 
 class InterferenceAvoidance:
@@ -61,16 +56,50 @@ class InterferenceAvoidance:
             for s in range(n_seg):
                 cable_seg.append(s)
                 cable_link.append(k)
-        self._cable_seg = np.array(cable_seg, dtype=int)
-        self._cable_link = np.array(cable_link, dtype=int)
-        self._pair_a = np.array([names.index(a) for a, _ in settings.body_pairs], dtype=int)
-        self._pair_b = np.array([names.index(b) for _, b in settings.body_pairs], dtype=int)
+        self._cable_seg = np.array(cable_seg, dtype=np.int64)
+        self._cable_link = np.array(cable_link, dtype=np.int64)
+        self._pair_a = np.array([names.index(a) for a, _ in settings.body_pairs], dtype=np.int64)
+        self._pair_b = np.array([names.index(b) for _, b in settings.body_pairs], dtype=np.int64)
+        self._pairs = (self._cable_seg, self._cable_link, self._pair_a, self._pair_b)
         self.n_pairs = len(cable_seg) + len(self._pair_a)
         if self.n_pairs == 0:
             raise ValueError("interference: enabled but no cable_bodies or body_pairs configured")
         self._link_names = names
-        self._routing = robot.cables
-        self._tables = robot.cable_tables
+        t = robot.cable_tables.kernel
+        tree = robot.kinematic_tree.kernel
+        k = self.n_pairs
+        n = robot.n
+        self._data = kernels.InterferenceData(
+            self._cable_seg,
+            self._cable_link,
+            self._pair_a,
+            self._pair_b,
+            t.segment_start,
+            t.segment_end,
+            t.point_kind,
+            t.slot_next,
+            t.slot_F,
+            t.slot_axis,
+            t.slot_radius,
+            np.array([tree.joint_of(b) for b in names], dtype=np.int64),
+            tree.revolute,
+            tree.ancestor_or_self,
+            float(settings.buffer),
+            float(settings.lambda_w),
+            settings.hard_limit is not None,
+            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
+            float(settings.hard_band),
+            float(settings.k1),
+            float(period),
+            form == "caspr",
+            *(np.zeros((k, 3)) for _ in range(4)),
+            np.zeros(k),
+            np.zeros(k),
+            np.zeros(k),
+            np.zeros((3, n)),
+            np.zeros((3, n)),
+            np.zeros((3, n)),
+        )
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
@@ -82,62 +111,28 @@ class InterferenceAvoidance:
         return f"{self._link_names[self._pair_a[i]]} - {self._link_names[self._pair_b[i]]}"
 
     def distances(self, cable_segments: np.ndarray, link_segments: np.ndarray):
-        """(δ (n_pairs,), s, t) for the current segments."""
-        first = np.concatenate([cable_segments[self._cable_seg], link_segments[self._pair_a]])
-        second = np.concatenate([link_segments[self._cable_link], link_segments[self._pair_b]])
-        return segment_distances(first[:, 0], first[:, 1], second[:, 0], second[:, 1])
-
-    def _link_jacobians(self, terms, link: int) -> np.ndarray:
-        return self.robot.segment_jacobians(terms, link)
+        """(δ (n_pairs,), s, t) for the given segments (fresh arrays)."""
+        return kernels.pair_distances(cable_segments, link_segments, *self._pairs)
 
     def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
-        nc = len(self._cable_seg)
-        if index < nc:
-            seg = self._cable_seg[index]
-            P = terms.cable_segments[seg]
-            i0, i1 = self._tables.segment_start[seg], self._tables.segment_end[seg]
-            Jp = terms.cable_point_jacobians
-            J0 = self._routing.point_jacobian(i0, terms.cable_points, Jp)
-            J1 = self._routing.point_jacobian(i1, terms.cable_points, Jp)
-            Q = terms.link_segments[self._cable_link[index]]
-            JQ = self._link_jacobians(terms, self._cable_link[index])
-        else:
-            i = index - nc
-            P = terms.link_segments[self._pair_a[i]]
-            J0, J1 = self._link_jacobians(terms, self._pair_a[i])
-            Q = terms.link_segments[self._pair_b[i]]
-            JQ = self._link_jacobians(terms, self._pair_b[i])
-        p = P[0] + s * (P[1] - P[0])
-        q = Q[0] + t * (Q[1] - Q[0])
-        d = p - q
-        dist = float(np.sqrt(d @ d))
-        if dist < 1e-12:
-            return np.zeros(self.robot.n)
-        Jp = (1.0 - s) * J0 + s * J1
-        Jq = (1.0 - t) * JQ[0] + t * JQ[1]
-        return (d / dist) @ (Jp - Jq)
+        """∇δ of pair ``index`` at its closest-point parameters (module docstring)."""
+        return kernels.pair_gradient(self._data, terms.buffers, index, s, t)
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
         hard row is active (else zeros)."""
         st = self.settings
-        dist, s, t = self.distances(terms.cable_segments, terms.link_segments)
-        i = int(np.argmin(dist))
-        h = float(dist[i])
-        hard = hard_row_active(h, st.hard_limit, st.hard_band)
-        weight = sigmoid_weight(h, st.buffer, st.lambda_w)
-        if hard or (need_gradient and weight > 0.0):
-            grad = self._gradient(terms, i, float(s[i]), float(t[i]))
-        else:
-            grad = np.zeros(self.robot.n)
+        h, i, weight, hard, grad, qdd = kernels.interference(
+            self._data, terms.buffers, terms.v, need_gradient
+        )
         return AvoidanceResult(
             name=self.name,
             h=h,
             gradient=grad,
             weight=weight,
-            qdd=avoiding_acceleration(grad, terms.v, st.k1, self.period, self.form),
+            qdd=qdd,
             hard_active=hard,
             epsilon=st.epsilon,
             diagnostics={"delta_min": h, "interference_weight": weight},
-            detail={"pair": i, "distances": dist},
+            detail={"pair": int(i)},
         )

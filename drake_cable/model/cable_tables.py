@@ -8,7 +8,7 @@ body pose per group per evaluation. Consecutive points of one cable form a **seg
 (base end first).
 
 Read by the compiled cable kernels (:mod:`drake_cable.model.cables`,
-:mod:`drake_cable.model.cable_derivatives`), by :class:`~drake_cable.model.cables.CableRouting`
+:mod:`drake_cable.kernels.cable_derivatives`), by :class:`~drake_cable.model.cables.CableRouting`
 and by the cable force system. The arrays are read-only; :attr:`CableTables.kernel` holds
 writable copies for the compiled kernels (numba dispatches read-only arrays more slowly).
 """
@@ -21,11 +21,9 @@ from functools import cached_property
 
 import numpy as np
 
+from drake_cable.kernels.cables import BODY_POINT, PULLEY_POINT, WORLD_POINT  # point kinds, re-exported
 from drake_cable.model.kinematic_tree import KinematicTree
 from drake_cable.model.schema import WORLD, RobotSpec
-
-#: Point kinds (``CableTables.point_kind``).
-WORLD_POINT, BODY_POINT, PULLEY_POINT = 0, 1, 2
 
 
 def _frozen(values, dtype, shape=None) -> np.ndarray:

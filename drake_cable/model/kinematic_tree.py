@@ -14,7 +14,7 @@ joint ``parent[k]`` (−1: the world) to its child body:
 So with R_P, p_P the parent's world pose, R_F = R_P·R_PF, the world axis a_k = R_F·axis_k,
 the joint point o_k = p_P + R_P·location_k, and the child's pose is (Rot_W(a_k, q_k)·R_F, o_k)
 or (R_F, o_k + a_k q_k). ``rotated[k]`` is False when R_PF is the identity: the compiled
-kernels (:mod:`drake_cable.model.kinematics`) then skip the product, so their arithmetic for
+kernels (:mod:`drake_cable.kernels.kinematics`) then skip the product, so their arithmetic for
 unrotated frames is unchanged.
 
 Built once per robot (:func:`build_kinematic_tree`), read by the compiled kernels, by
@@ -105,7 +105,7 @@ class KinematicTree:
     @cached_property
     def kernel_arguments(self) -> tuple:
         """(order, parent, frame, axis, kind): the arguments of
-        :func:`drake_cable.model.kinematics.joint_kinematics` after q, from the :attr:`kernel`
+        :func:`drake_cable.kernels.kinematics.joint_kinematics` after q, from the :attr:`kernel`
         copies: ``frame`` (n, 3, 4) is [rotation | location] and ``kind`` (n,) int64 is 1 for a
         revolute joint, 0 for a prismatic one, plus 2 where ``rotated``."""
         k = self.kernel

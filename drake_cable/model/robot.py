@@ -23,23 +23,13 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_cable.errors import CableGeometryError
-from drake_cable.model.cable_derivatives import cable_jacobian_derivative
+from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
+from drake_cable.kernels.cables import cable_generalized_forces_at
+from drake_cable.kernels.kinematics import body_poses, joint_kinematics, point_jacobian
+from drake_cable.kernels.tick import TICK_BUFFER_FIELDS, TickBuffers, TickStatic, tick_kinematics
 from drake_cable.model.cable_tables import build_cable_tables
-from drake_cable.model.cables import (
-    CableRouting,
-    CableState,
-    cable_generalized_forces_at,
-    cable_geometry,
-    cable_jacobian_rows,
-)
+from drake_cable.model.cables import CableRouting, CableState
 from drake_cable.model.kinematic_tree import build_kinematic_tree
-from drake_cable.model.kinematics import (
-    body_poses,
-    cable_point_jacobians,
-    joint_kinematics,
-    point_jacobian,
-    segment_points,
-)
 from drake_cable.model.loader import load_spec
 from drake_cable.model.model_checks import check_cable_geometry, check_mass_matrix, geometry_problem
 from drake_cable.model.model_library import resolve_model_path
@@ -124,6 +114,27 @@ class CableRobot:
         self._segment_bodies = [self.info.bodies[b.name] for b in segment_bodies]
         self._segment_points = np.array([b.segment for b in segment_bodies]).reshape(-1, 2, 3)
         self._segment_joint = np.array([tree.joint_of(b.name) for b in segment_bodies], dtype=np.int64)
+        tree_kernel = self._kernel_tree
+        order, parent, frame, axis, kind = self._tree_arguments
+        tk = tables.kernel
+        self._tick_static = TickStatic(
+            order,
+            parent,
+            frame,
+            axis,
+            kind,
+            tree_kernel.revolute,
+            tree_kernel.ancestor_or_self,
+            tk.group_joint,
+            tk.group_on_path,
+            *tables.geometry_arguments[:-1],
+            self._A,
+            *self.operational_space.kernel_arguments,
+            self._segment_joint,
+            np.ascontiguousarray(self._segment_points, dtype=float).reshape(-1, 2, 3),
+            np.asarray(self.info.q_index, dtype=np.int64),
+            np.asarray(self.info.v_index, dtype=np.int64),
+        )
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
         check_mass_matrix(spec, self.coordinate_names, self.mass_matrix(self.q_initial))
@@ -315,59 +326,96 @@ class CableRobot:
         return self._cols(J).reshape(len(pts), 3, self.n)
 
     def tick_terms(self, q, v, *, link_segments: bool = True) -> TickTerms:
-        """Every term of one control tick at (q, v): M, C, G from the plant (one context
-        update), the kinematics (cables, operational space, segments) from the compiled
-        joint-tree kinematics."""
-        self.set_state(q, v)
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
+        """Every term of one control tick at (q, v), in fresh arrays: M, C, G from the plant (one
+        context update), the kinematics (cables, operational space, segments) from the compiled
+        joint-tree kinematics (:func:`drake_cable.kernels.tick.tick_kinematics`)."""
+        q = self._check("q", q, self.n)
+        v = self._check("v", v, self.n)
+        return self.update_tick_terms(self.tick_workspace(link_segments=link_segments), q, v)
+
+    def tick_workspace(self, *, link_segments: bool = True) -> TickTerms:
+        """A :class:`TickTerms` whose arrays :meth:`update_tick_terms` overwrites at every tick
+        (``link_segments=False``: no body segments, ``link_segments`` stays empty)."""
+        n, m, r = self.n, self.m, self.r
+        t = self._kernel_tables
+        N, S, G = len(t.point_kind), len(t.segment_start), len(t.group_joint)
+        k = len(self._segment_joint) if link_segments else 0
+        arrays = {
+            "x_drake": np.zeros(2 * n),
+            "R": np.zeros((n, 3, 3)),
+            "p": np.zeros((n, 3)),
+            "joint_axes": np.zeros((n, 3)),
+            "joint_points": np.zeros((n, 3)),
+            "X": np.zeros((G, 3, 4)),
+            "P": np.zeros((N, 3)),
+            "u": np.zeros((S, 3)),
+            "seg_len": np.zeros(S),
+            "lengths": np.zeros(m),
+            "Jp": np.zeros((N, 3, n)),
+            "L": np.zeros((m, n)),
+            "B": np.zeros((n, m + self.p)),
+            "x": np.zeros(r),
+            "J": np.zeros((r, n)),
+            "Jdot_v": np.zeros(r),
+            "R_op": np.eye(3),
+            "cable_segments": np.zeros((S, 2, 3)),
+            "link_segments": np.zeros((k, 2, 3)),
+            "Jt": np.zeros((3, n)),
+            "bias_t": np.zeros(3),
+            "Jw": np.zeros((3, n)),
+            "bias_w": np.zeros(3),
+            "point": np.zeros(3),
+            "angles": np.zeros(3),
+        }
+        return TickTerms(
+            q=np.zeros(n),
+            v=np.zeros(n),
+            M=np.zeros((n, n)),
+            C=np.zeros(n),
+            G=np.zeros(n),
+            L=arrays["L"],
+            lengths=arrays["lengths"],
+            B=arrays["B"],
+            x=arrays["x"],
+            J=arrays["J"],
+            Jdot_v=arrays["Jdot_v"],
+            R=arrays["R_op"] if self.operational_space.has_orientation else None,
+            cable_segments=arrays["cable_segments"],
+            segment_cable=t.segment_cable,
+            cable_points=arrays["P"],
+            cable_point_jacobians=arrays["Jp"],
+            link_segments=arrays["link_segments"],
+            joint_axes=arrays["joint_axes"],
+            joint_points=arrays["joint_points"],
+            buffers=TickBuffers(*(arrays[name] for name in TICK_BUFFER_FIELDS)),
+            x_drake=arrays["x_drake"],
+        )
+
+    def update_tick_terms(self, terms: TickTerms, q: np.ndarray, v: np.ndarray) -> TickTerms:
+        """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
+        it: one compiled call for the kinematics, then M, C, G from one plant context update.
+        ``q`` and ``v`` must be float arrays of shape (n,) (no checks: the control tick's path)."""
+        terms.q = q
+        terms.v = v
+        tick_kinematics(self._tick_static, terms.buffers, q, v)
         ctx = self._ctx
         plant = self.plant
-        M = plant.CalcMassMatrix(ctx)
-        if not self.info.identity:
-            M = M[np.ix_(self.info.v_index, self.info.v_index)]
-        C = self._vec(plant.CalcBiasTerm(ctx))
-        G = -self._vec(plant.CalcGravityGeneralizedForces(ctx))
-        R, p, a, o = self.joint_kinematics(q)
-        t = self._kernel_tables
-        revolute = self._kernel_tree.revolute
-        P, u, _, lengths = cable_geometry(body_poses(R, p, t.group_joint), *t.geometry_arguments)
-        Jp = cable_point_jacobians(P, t.point_group, t.group_on_path, a, o, revolute)
-        L = cable_jacobian_rows(u, Jp, t.segment_start, t.segment_end, t.segment_cable, self.m)
-        B = np.empty((self.n, self.m + self.p))
-        B[:, : self.m] = -L.T
-        B[:, self.m :] = self._A
-        x, J, Jdot_v, R_op = self.operational_space.compiled(R, p, a, o, v)
-        segments = (
-            segment_points(R, p, self._segment_joint, self._segment_points)
-            if link_segments and len(self._segment_joint)
-            else np.zeros((0, 2, 3))
-        )
-        return TickTerms(
-            q=q,
-            v=v,
-            M=M,
-            C=C,
-            G=G,
-            L=L,
-            lengths=lengths,
-            B=B,
-            x=x,
-            J=J,
-            Jdot_v=Jdot_v,
-            R=R_op,
-            cable_segments=np.stack([P[t.segment_start], P[t.segment_end]], axis=1),
-            segment_cable=t.segment_cable,
-            cable_points=P,
-            cable_point_jacobians=Jp,
-            link_segments=segments,
-            joint_axes=a,
-            joint_points=o,
-        )
+        plant.SetPositionsAndVelocities(ctx, terms.x_drake)
+        self._q_key = self._v_key = None
+        if self.info.identity:
+            terms.M = plant.CalcMassMatrix(ctx)
+            terms.C = plant.CalcBiasTerm(ctx)
+            terms.G = -plant.CalcGravityGeneralizedForces(ctx)
+        else:
+            index = self.info.v_index
+            terms.M = plant.CalcMassMatrix(ctx)[np.ix_(index, index)]
+            terms.C = plant.CalcBiasTerm(ctx)[index]
+            terms.G = -plant.CalcGravityGeneralizedForces(ctx)[index]
+        return terms
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:
         """(n, m, n) D[j, i, k] = ∂L[i, k]/∂q_j at ``terms.q`` (analytic, see
-        :mod:`drake_cable.model.cable_derivatives`)."""
+        :mod:`drake_cable.kernels.cable_derivatives`)."""
         t = self._kernel_tables
         tree = self._kernel_tree
         return cable_jacobian_derivative(
@@ -391,7 +439,7 @@ class CableRobot:
 
     def joint_kinematics(self, q: np.ndarray):
         """(R, p, a, o) of every joint's child body at q (model order), see
-        :func:`drake_cable.model.kinematics.joint_kinematics`."""
+        :func:`drake_cable.kernels.kinematics.joint_kinematics`."""
         order, parent, frame, axis, kind = self._tree_arguments
         return joint_kinematics(np.asarray(q, dtype=float), order, parent, frame, axis, kind)
 

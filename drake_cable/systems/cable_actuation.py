@@ -25,7 +25,6 @@ mode (``drake-cable bench model``, ``plant_step_*``), so it is the default.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
@@ -34,33 +33,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_cable.config.checks import one_of
 from drake_cable.config.simulation import FORCE_MODES
 from drake_cable.errors import CableGeometryError
-from drake_cable.model.cables import cable_generalized_forces_at, cable_wrenches_at
+from drake_cable.kernels.actuation import ActuationData, applied_generalized_forces
+from drake_cable.kernels.cables import cable_wrenches_at
 from drake_cable.model.robot import CableRobot
 
 _ZERO3 = np.zeros(3)
-
-
-@njit(cache=True)
-def _applied_generalized_forces(
-    x, q_index, v_index, actuated_v, m, a, with_cables, tree, group_joint, group_on_path, tables
-):
-    """(nv,) generalized force in Drake's velocity order from the plant state x (Drake order)
-    and a = [f; τ] (model order): −Lᵀf if ``with_cables`` (model coordinate i is Drake position
-    q_index[i] and velocity v_index[i]), plus the finite efforts τ_k on Drake velocities
-    actuated_v[k]. ``tree`` is ``KinematicTree.kernel_arguments``, ``tables``
-    ``CableTables.geometry_arguments``."""
-    gen = np.zeros(v_index.shape[0])
-    if with_cables:
-        q = np.empty(q_index.shape[0])
-        for i in range(q_index.shape[0]):
-            q[i] = x[q_index[i]]
-        cable = cable_generalized_forces_at(q, tree, group_joint, group_on_path, tables, a[:m])
-        for i in range(v_index.shape[0]):
-            gen[v_index[i]] += cable[i]
-    for k in range(actuated_v.shape[0]):
-        if np.isfinite(a[m + k]):
-            gen[actuated_v[k]] += a[m + k]
-    return gen
 
 
 class CableActuation(LeafSystem):
@@ -93,6 +70,30 @@ class CableActuation(LeafSystem):
             esf.p_BoBq_B = _ZERO3
             self._forces.append(esf)
         self._with_cables = force_mode == "generalized"  # −Lᵀf on the generalized-force port
+        n, G, N, S = robot.n, len(tables.group_joint), len(tables.point_kind), len(tables.segment_start)
+        self._data = ActuationData(
+            self._q_index_all,
+            self._v_index,
+            self._actuated_v,
+            robot.m,
+            self._with_cables,
+            *self._tree,
+            tables.group_joint,
+            tables.group_on_path,
+            *self._tables[:-1],
+            np.zeros(n),
+            np.zeros((n, 3, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((G, 3, 4)),
+            np.zeros((N, 3)),
+            np.zeros((S, 3)),
+            np.zeros(S),
+            np.zeros(robot.m),
+            np.zeros((G, 6)),
+            np.zeros(n),
+        )
         self._m = robot.m
         self._nq = self._plant.num_positions()
         nv = self._plant.num_velocities()
@@ -129,23 +130,11 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        with_cables = self._with_cables
-        gen = _applied_generalized_forces(
-            self._state.Eval(context) if with_cables else self._no_state,
-            self._q_index_all,
-            self._v_index,
-            self._actuated_v,
-            self._m,
-            self._actuation.Eval(context),
-            with_cables,
-            self._tree,
-            self._group_joint,
-            self._group_on_path,
-            self._tables,
-        )
-        if not np.all(np.isfinite(gen)):
+        x = self._state.Eval(context) if self._with_cables else self._no_state
+        if not applied_generalized_forces(
+            self._data, x, self._actuation.Eval(context), output.get_mutable_value()
+        ):
             self._raise_undefined(context)
-        output.SetFromVector(gen)
 
     def _raise_undefined(self, context) -> None:
         """Non-finite cable forces come from a non-finite plant state (the simulation diverged)
