@@ -9,7 +9,24 @@ from __future__ import annotations
 
 
 class DrakeCableError(Exception):
-    """Base class of every error raised by drake-cable for bad input."""
+    """Base class of every error raised by drake-cable for bad input.
+
+    Attributes:
+        hint: how to proceed, when the message alone does not say; ``str()`` appends it after
+            "; ", the command line prints it on a second line (:attr:`message` is the rest).
+    """
+
+    def __init__(self, *args, hint: str | None = None):
+        super().__init__(*args)
+        self.hint = hint
+
+    @property
+    def message(self) -> str:
+        """The message without the hint."""
+        return super().__str__()
+
+    def __str__(self) -> str:
+        return f"{self.message}; {self.hint}" if self.hint else self.message
 
 
 class ModelError(DrakeCableError):
@@ -38,3 +55,8 @@ class TrajectoryError(DrakeCableError):
 
 class HardwareError(DrakeCableError):
     """The link to the arm cannot be opened or used (bad device path, unreachable LCM URL, …)."""
+
+
+class OutputError(DrakeCableError):
+    """An output folder cannot be used or written (not a folder, not writable, another
+    command's outputs, a full disk); the folder keeps its previous outputs."""

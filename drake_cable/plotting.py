@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_cable.control.diagnostics import ControllerDiagnostics
+from drake_cable.output_set import step
 
 
 def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, squeeze=True):
@@ -22,6 +23,7 @@ def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, sque
 
 def save_figure(fig, path: Path) -> Path:
     """Lay out and write a figure as PNG."""
+    step(f"write {Path(path).name}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path

@@ -1,5 +1,5 @@
 """Run a scenario: build its closed loop (around the simulated plant, or the arm), simulate,
-write the outputs — :func:`run_scenario`; and one hardware run against an emulated arm,
+write the outputs (the folder is checked first) — :func:`run_scenario`; and one hardware run against an emulated arm,
 :func:`run_with_emulator`."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from drake_cable.emulator.in_process import emulated_arm
 from drake_cable.emulator.process import EmulatorProcess
 from drake_cable.errors import HardwareError
 from drake_cable.hardware.transport import open_serial_transport
-from drake_cable.outputs import write_run
+from drake_cable.outputs import prepare_run_folder, write_run
 from drake_cable.run_loop import RunResult, simulate
 from drake_cable.scenario import load_scenario
 
@@ -39,6 +39,8 @@ def run_scenario(
     closed at the end."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
+    if out_dir is not None:
+        prepare_run_folder(out_dir)  # before the run: a bad folder must not cost the run
     built = build_closed_loop(scenario, transport=transport, lcm=lcm, clock=clock)
     try:
         result = simulate(built, progress=progress)
@@ -77,6 +79,8 @@ def run_with_emulator(
     written as by ``run_scenario``. ``announce``: called with one line naming the arm's process
     once it serves (e.g. ``print``).
     """
+    if out_dir is not None:
+        prepare_run_folder(out_dir)
     if scenario.mode != "hardware":
         scenario = scenario.replace(mode="hardware")
     if config is not None:

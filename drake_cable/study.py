@@ -6,6 +6,12 @@ initial pose and θ₀, and the paper's numbers. :func:`run_study` runs each cas
 :func:`~drake_cable.learning.ilc.run_ilc` (so any ILC executor, checkpointing and resume apply),
 then writes ``DIR/table4.csv`` and ``DIR/table4.md``. A case whose run fails is reported as
 "Fail (t = …)", never as a crash.
+
+The study folder is one output set (:mod:`drake_cable.output_set`): each case's ILC writes its
+own set ``DIR/<case>/``, and after each case the tables (the cases finished so far) and the case
+folders (carried over as hard links) are swapped in as a new study set, so the tables always
+describe the case folders beside them. A folder that cannot be written stops the study (it is
+not a case's failure).
 """
 
 import copy
@@ -19,8 +25,10 @@ from pydrake.common.yaml import yaml_load_typed
 
 from drake_cable.config.simulation import FeedbackConfig
 from drake_cable.config.trajectory import TrajectoryConfig
-from drake_cable.errors import DrakeCableError, ScenarioError
-from drake_cable.learning.ilc import run_ilc
+from drake_cable.errors import DrakeCableError, OutputError, ScenarioError
+from drake_cable.learning.ilc import executor_settings, run_ilc
+from drake_cable.learning.report import is_ilc_file
+from drake_cable.output_set import OutputSet, prepare_folder, read_manifest, step
 from drake_cable.scenario import apply_overrides, load_scenario, resolve_scenario_path
 
 
@@ -146,11 +154,13 @@ def run_study(
     ``animation``: each case's rollout_best/ gets animation.html.
     """
     study = load_study(study_path)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    scenarios = [case_scenario(study, case, quick, overrides) for case in study.cases]
+    executor_settings(scenarios[0], executor, workers)  # a bad count is the study's error, not a case's
+    out = prepare_folder(out_dir, "study", is_study_entry)
     rows = []
-    for case in study.cases:
-        scenario = case_scenario(study, case, quick, overrides)
+    if not out.exists():
+        _write_set(out, rows, study, quick, overrides)  # the (empty) study: case folders go in it
+    for case, scenario in zip(study.cases, scenarios):
         case_dir = out / case.name
         t0 = time.perf_counter()
         try:
@@ -167,11 +177,39 @@ def run_study(
             )
             report = result.report
             error = None
+        except OutputError:
+            raise
         except DrakeCableError as exc:
             report, error = None, str(exc)
         rows.append(_row(case, report, error, case_dir, time.perf_counter() - t0))
-        write_tables(out, rows, study, quick, overrides)
+        _write_set(out, rows, study, quick, overrides)
     return rows
+
+
+#: The files of a study folder (besides the case folders).
+STUDY_FILES = ("table4.md", "table4.csv")
+
+
+def is_study_entry(path: Path) -> bool:
+    """A file or folder of a study folder: the tables, a case folder (an ILC folder)."""
+    if path.is_dir():
+        manifest = read_manifest(path)
+        if manifest is not None:
+            return manifest["kind"] == "ilc"
+        return all(is_ilc_file(p) for p in path.iterdir())
+    return path.is_file() and path.name in STUDY_FILES
+
+
+def _write_set(out: Path, rows: list[dict], study: StudySettings, quick: bool, overrides) -> None:
+    """The study set: the tables of ``rows`` and every case folder in ``out`` (hard links)."""
+    cases = []
+    if out.exists():  # the case folders, not temporary folders (".NAME.tmp-…") beside them
+        cases = [
+            p.name for p in out.iterdir() if not p.name.startswith(".") and p.is_dir() and is_study_entry(p)
+        ]
+    info = {"cases": [row["case"] for row in rows]}
+    with OutputSet(out, "study", legacy=is_study_entry, carry=sorted(cases), info=info) as s:
+        write_tables(s.path, rows, study, quick, overrides)
 
 
 def _full_summary(case_dir: Path, which: str) -> dict | None:
@@ -283,6 +321,7 @@ def write_tables(
     for row in rows:
         lines.append(",".join(["ours", *(f'"{c}"' for c in _cells(row))]))
         lines.append(",".join(["paper", *(f'"{c}"' for c in _paper_cells(row))]))
+    step("write table4.csv")
     (out / "table4.csv").write_text("\n".join(lines) + "\n")
     header = [
         "robot", "trajectory", "RMSE x before", "y", "z", "RMSE x after", "y", "z", "‖f‖ before [N]",
@@ -307,4 +346,5 @@ def write_tables(
             md.append(
                 f"| {row['robot']} | {row['trajectory']}: error: {row['error']} |" + " |" * (len(header) - 2)
             )
+    step("write table4.md")
     (out / "table4.md").write_text("\n".join(md) + "\n")

@@ -11,6 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_cable"
 #: (acyclic); nothing of a higher layer.
 LAYERS = [
     ["errors", "rotations", "serialization", "realtime"],  # base utilities
+    ["output_set"],  # output folders written as a whole
     ["config"],  # settings: dataclasses with their checks
     ["scenario", "model", "hardware"],  # scenario files, the robot, the wire protocol
     ["trajectories", "control"],  # references; the math of one tick

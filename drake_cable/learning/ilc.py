@@ -5,9 +5,11 @@ Each iteration asks the optimiser (pattern search or particle swarm) for candida
 rollout per candidate through an executor, scores them with the trajectory performance P
 (:mod:`drake_cable.learning.performance`) and tells the optimiser. Nothing is lost: after every
 iteration the whole state (:class:`~drake_cable.learning.checkpoint.Checkpoint`: optimiser,
-normalisers, every rollout record) is written atomically to ``DIR/checkpoint.json`` and
-``DIR/history.csv``, so a killed run resumes with at most its current iteration lost, and a
-finished run is never recomputed.
+normalisers, every rollout record) is written to ``DIR/checkpoint.json`` and ``DIR/history.csv``
+as one output set (:mod:`drake_cable.output_set`: the folder holds the previous iteration's pair
+or the new one, never a mix), so a killed run resumes with at most its current iteration lost,
+and a finished run is never recomputed. The final outputs (``ilc.json``, the replays, the plots)
+and the finished checkpoint are one set too.
 
 With ``normalization: separate`` the loop first runs the optimiser on P_E, P_C and (hybrid
 robots) P_D alone for ``pre_iterations`` iterations each (the paper's three preliminary runs)
@@ -19,6 +21,7 @@ The ILC takes a :class:`~drake_cable.config.scenario.Scenario`; reading files is
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -32,15 +35,16 @@ from tqdm import tqdm
 from drake_cable.config.learning import ILCSettings
 from drake_cable.config.scenario import Scenario
 from drake_cable.errors import ScenarioError
-from drake_cable.learning.checkpoint import Checkpoint, ILCError, read_checkpoint, write_atomic
+from drake_cable.learning.checkpoint import RESTART_HINT, Checkpoint, ILCError, read_checkpoint
 from drake_cable.learning.executors import make_executor
 from drake_cable.learning.optimizers import make_optimizer, optimizer_from_state
 from drake_cable.learning.performance import Normalizer, phase_weights, phases, score
-from drake_cable.learning.report import history_csv, write_outputs
+from drake_cable.learning.report import is_ilc_file, replay, write_outputs, write_state
 from drake_cable.model.robot import load_robot
+from drake_cable.output_set import OutputSet, prepare_folder
 from drake_cable.scenario import scenario_to_dict
 
-__all__ = ["ILCError", "ILCResult", "planned_rollouts", "run_ilc"]
+__all__ = ["ILCError", "ILCResult", "executor_settings", "planned_rollouts", "run_ilc"]
 
 
 @dataclass
@@ -62,6 +66,18 @@ def fingerprint(scenario: Scenario) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def executor_settings(scenario: Scenario, executor: str | None, workers: int | None) -> tuple[str, int]:
+    """(executor, workers): the arguments, else the scenario's ``ilc`` settings; checked like
+    the settings (raises ScenarioError)."""
+    settings = scenario.ilc
+    kind = executor or settings.executor
+    n_workers = settings.workers if workers is None else workers
+    for name, reason in dataclasses.replace(settings, executor=kind, workers=n_workers).problems():
+        if name in ("executor", "workers"):
+            raise ScenarioError(f"{scenario.name}: {name}: {reason}")
+    return kind, n_workers
+
+
 def planned_rollouts(settings: ILCSettings, parts: tuple[str, ...], n: int) -> int:
     """Rollouts of a complete run (pattern search: 2(n+2)+1 per iteration; PSO: one per
     particle per sweep, plus the θ₀ baseline when it is not in the swarm)."""
@@ -76,30 +92,63 @@ def planned_rollouts(settings: ILCSettings, parts: tuple[str, ...], n: int) -> i
 
 
 def _save(out: Path, state: Checkpoint, n: int) -> None:
-    """history.csv, then checkpoint.json (the checkpoint names the history's rows: they agree)."""
-    write_atomic(out / "history.csv", history_csv(state.records, n))
-    write_atomic(out / "checkpoint.json", state.to_json())
+    """history.csv and checkpoint.json, one set (the checkpoint names the history's rows)."""
+    with OutputSet(out, "ilc", legacy=is_ilc_file) as outputs:
+        write_state(outputs.path, state, n)
 
 
-def _start_or_resume(out: Path, scenario: Scenario, settings: ILCSettings, parts, resume: bool):
+def _resumed(path: Path, scenario: Scenario, settings: ILCSettings, parts, stamp: str, n: int) -> Checkpoint:
+    """The checkpoint at ``path``, checked to belong to ``scenario``."""
+    state = read_checkpoint(path)
+    if state.fingerprint != stamp:
+        raise ILCError(
+            f"{path}: an ILC run of {state.scenario!r} with different settings (fingerprint "
+            f"{state.fingerprint}, {scenario.name}'s is {stamp})",
+            hint="resume it with the scenario and settings it started with, or choose another --out",
+        )
+    widths = {len(r.theta) for r in state.records}
+    dimension = (state.optimizer or {}).get("dimension", n + 2)
+    if state.phases != phases(settings, parts) or widths - {n + 2} or dimension != n + 2:
+        raise ILCError(
+            f"{path}: the checkpoint's phases or θ size do not fit {scenario.name} "
+            f"(phases {state.phases}, θ of {sorted(widths) or dimension} for {n + 2})",
+            hint=RESTART_HINT,
+        )
+    return state
+
+
+def _finished_report(out: Path) -> dict | None:
+    path = out / "ilc.json"
+    if not path.exists():
+        return None
+    try:
+        report = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ILCError(f"{path}: not a readable report ({str(exc)[:120]})", hint=RESTART_HINT) from None
+    if not isinstance(report, dict) or "best_theta" not in report:
+        raise ILCError(f"{path}: not an ILC report", hint=RESTART_HINT)
+    return report
+
+
+def _start_or_resume(out: Path, scenario: Scenario, settings: ILCSettings, parts, resume: bool, n: int):
     """(state, resumed, finished report or None)."""
+    prepare_folder(out, "ilc", is_ilc_file)  # before any rollout: a bad folder must not cost the run
     path = out / "checkpoint.json"
     stamp = fingerprint(scenario)
-    if path.exists():
+    if path.exists() or path.is_symlink():
         if not resume:
             raise ILCError(
-                f"{out} already holds an ILC run: pass --resume to continue it, or choose another --out"
+                f"{out} already holds an ILC run",
+                hint="pass --resume to continue it, or choose another --out",
             )
-        state = read_checkpoint(path)
-        if state.fingerprint != stamp:
-            raise ILCError(f"{out} holds an ILC run of different settings; choose another --out")
-        report_path = out / "ilc.json"
-        if state.finished and report_path.exists():
-            return state, True, json.loads(report_path.read_text())
+        state = _resumed(path, scenario, settings, parts, stamp, n)
+        if state.finished:
+            report = _finished_report(out)
+            if report is not None:
+                return state, True, report
         return state, True, None
     if resume:
-        raise ILCError(f"{out}: no ILC run to resume (no checkpoint.json); drop --resume to start one")
-    out.mkdir(parents=True, exist_ok=True)
+        raise ILCError(f"{out}: no ILC run to resume (no checkpoint.json)", hint="drop --resume to start one")
     state = Checkpoint(
         fingerprint=stamp,
         scenario=scenario.name,
@@ -136,9 +185,9 @@ def run_ilc(
         raise TypeError(
             f"scenario: expected a Scenario (drake_cable.scenario.load_scenario), got {type(scenario).__name__}"
         )
+    scenario.check()
     settings = scenario.ilc
-    kind = executor or settings.executor
-    n_workers = workers or settings.workers
+    kind, n_workers = executor_settings(scenario, executor, workers)
     robot = load_robot(scenario.robot_path())
     n = robot.n
     parts = ("E", "C", "D") if robot.p else ("E", "C")
@@ -149,7 +198,7 @@ def run_ilc(
         )
     lower, upper = settings.bounds(n)
     out = Path(out_dir)
-    state, resumed, finished = _start_or_resume(out, scenario, settings, parts, resume)
+    state, resumed, finished = _start_or_resume(out, scenario, settings, parts, resume, n)
     if finished is not None:
         return ILCResult(finished, out, resumed=True)
     bar = None
@@ -246,7 +295,11 @@ def run_ilc(
         if bar is not None:
             bar.close()
     state.wall_time_s += time.perf_counter() - wall0
-    report = write_outputs(out, scenario, state, theta0, settings, kind, n_workers, animation)
+    replays, replay_robot = replay(scenario, state, theta0)
     state.finished = True
-    _save(out, state, n)
+    with OutputSet(out, "ilc", legacy=is_ilc_file) as outputs:  # the outputs, the finished checkpoint
+        report = write_outputs(
+            outputs.path, scenario, state, theta0, replays, replay_robot, settings, kind, n_workers, animation
+        )
+        write_state(outputs.path, state, n)
     return ILCResult(report, out, resumed)

@@ -1,10 +1,13 @@
-"""The outputs of an ILC run: ``ilc.json``, ``history.csv``, the θ₀ and best rollouts' traces
-and the plots (P over iterations, θ over iterations, tracking error and δ_min before/after,
-cable forces before/after)."""
+"""The outputs of an ILC run: ``checkpoint.json`` and ``history.csv`` (after every iteration),
+then ``ilc.json``, the θ₀ and best rollouts' traces (``rollout_theta0/``, ``rollout_best/``) and
+the plots (P over iterations, θ over iterations, tracking error and δ_min before/after, cable
+forces before/after). Each function writes into a folder of a set being written
+(:mod:`drake_cable.output_set`; :mod:`drake_cable.learning.ilc` opens the sets)."""
 
 from __future__ import annotations
 
 import math
+from fnmatch import fnmatch
 from pathlib import Path
 
 import numpy as np
@@ -14,13 +17,34 @@ from drake_cable.learning.checkpoint import Checkpoint
 from drake_cable.learning.performance import Normalizer, phase_weights, score
 from drake_cable.learning.records import RolloutRecord
 from drake_cable.learning.rollout import RolloutWorker
-from drake_cable.outputs import write_run
+from drake_cable.output_set import step
+from drake_cable.outputs import is_run_file, write_run_files
 from drake_cable.plotting import new_figure, save_figure
 from drake_cable.run_loop import RunResult
 from drake_cable.scenario import scenario_to_dict
 from drake_cable.serialization import json_safe, write_json
 
-__all__ = ["history_csv", "write_outputs"]
+__all__ = ["ILC_FILES", "history_csv", "is_ilc_file", "replay", "write_outputs", "write_state"]
+
+#: The files and folders of an ILC folder (patterns; ``*.tmp`` an older drake-cable's leftovers).
+ILC_FILES = (
+    "checkpoint.json",
+    "history.csv",
+    "ilc.json",
+    "*.png",
+    "plot_error.txt",
+    "*.json.tmp",
+    "*.csv.tmp",
+)
+ROLLOUT_FOLDERS = ("rollout_theta0", "rollout_best")
+
+
+def is_ilc_file(path: Path) -> bool:
+    """A file or folder of an ILC folder (``ILC_FILES``, the rollout folders of run files)."""
+    if path.is_dir():
+        return path.name in ROLLOUT_FOLDERS and all(is_run_file(p) for p in path.iterdir())
+    return path.is_file() and any(fnmatch(path.name, pattern) for pattern in ILC_FILES)
+
 
 _HEADER = [
     "phase",
@@ -57,8 +81,26 @@ def history_csv(records: list[RolloutRecord], n: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_state(folder: Path, state: Checkpoint, n: int) -> None:
+    """history.csv and checkpoint.json of ``state`` into ``folder``."""
+    step("write history.csv")
+    (folder / "history.csv").write_text(history_csv(state.records, n))
+    step("write checkpoint.json")
+    (folder / "checkpoint.json").write_text(state.to_json())
+
+
 def _finite(x):
     return None if x is None or not math.isfinite(x) else float(x)
+
+
+def replay(scenario, state: Checkpoint, theta0: np.ndarray) -> tuple[dict, object]:
+    """({"theta0": record, "best": record}, robot): θ₀ and the best θ run again with traces."""
+    main = [r for r in state.records if r.phase == "main"]
+    best = min(main, key=lambda r: (r.P, len(main)), default=None)
+    best_theta = np.asarray(best.theta) if best is not None and math.isfinite(best.P) else theta0
+    worker = RolloutWorker(scenario)
+    replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
+    return replays, worker.robot
 
 
 def write_outputs(
@@ -66,22 +108,19 @@ def write_outputs(
     scenario,
     state: Checkpoint,
     theta0: np.ndarray,
+    replays: dict,
+    robot,
     settings,
     executor: str,
     workers: int,
     animation: bool = True,
 ) -> dict:
-    """Replay θ₀ and the best θ with traces, then write ilc.json, traces, plots and
-    (``animation``) the best rollout's animation.html."""
-    main = [r for r in state.records if r.phase == "main"]
-    best = min(main, key=lambda r: (r.P, len(main)), default=None)
-    best_theta = np.asarray(best.theta) if best is not None and math.isfinite(best.P) else theta0
-    worker = RolloutWorker(scenario)
-    replays = {"theta0": worker.run(theta0, keep_trace=True), "best": worker.run(best_theta, keep_trace=True)}
-    robot = worker.robot
+    """Write the replays (:func:`replay`) into ``out``/rollout_*, then ilc.json, the plots and
+    (``animation``) the best rollout's animation.html; returns the report (ilc.json's content)."""
+    best_theta = np.asarray(replays["best"].theta)
     for name, rec in replays.items():
         run = RunResult(rec.full_summary, rec.trace)
-        write_run(run, out / f"rollout_{name}", scenario, robot, animation=animation and name == "best")
+        write_run_files(run, out / f"rollout_{name}", scenario, robot, animation=animation and name == "best")
     normalizer = Normalizer.from_state_dict(state.normalizer)
     if settings.performance.normalization == "separate":
         normalizer = Normalizer("separate", normalizer.parts, dict(state.pre_minima))
@@ -114,11 +153,15 @@ def write_outputs(
         "summary_best": replays["best"].summary | {"success": replays["best"].success},
         "phases": state.phases,
     }
+    step("write ilc.json")
     write_json(out / "ilc.json", report)
     report = json_safe(report)
     try:
         plot_ilc(out, state, replays, robot, scenario, main_iters)
+    except OSError:
+        raise  # a full disk is the set's failure, not the plot's
     except Exception as exc:  # noqa: BLE001 - plots never lose results
+        step("write plot_error.txt")
         (out / "plot_error.txt").write_text(f"{type(exc).__name__}: {exc}\n")
     return report
 

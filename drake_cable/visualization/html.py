@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_cable.output_set import step
 from drake_cable.visualization.layers import Layer, legend_entries, robot_layers, run_path_layers
 from drake_cable.visualization.palette import ROBOT_COLORS, TENSION_STOPS, cable_color
 from drake_cable.visualization.run_frames import RunFrames
@@ -148,5 +149,6 @@ def document_html(document: dict) -> str:
 def write_html(document: dict, path: str | Path) -> Path:
     """Write a document's page to ``path`` (UTF-8); returns the path."""
     path = Path(path)
+    step(f"write {path.name}")
     path.write_text(document_html(document), encoding="utf-8")
     return path
