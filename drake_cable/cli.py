@@ -1,25 +1,26 @@
-"""The ``drake-cable`` command line.
-
-Every error a user can cause prints one line (``drake-cable: error: …``, plus ``hint: …`` where
-one helps) on stderr and exits with status 2, never a traceback; an unexpected internal error
-prints one line saying where to report it and writes its traceback to ``drake-cable-error.log``
-in the output folder (or the temporary folder when there is none)."""
+"""The ``drake-cable`` command line (errors: :mod:`drake_cable.cli_errors`: one line, never a
+traceback)."""
 
 from __future__ import annotations
 
 import argparse
-import math
-import os
 import signal
 import sys
-import tempfile
 import threading
-import traceback
 from pathlib import Path
 
 import numpy as np
 
 from drake_cable import bench
+from drake_cable.cli_errors import (
+    OneLineParser,
+    UsageError,
+    finite_number,
+    positive_count,
+    positive_number,
+    print_error,
+    run_guarded,
+)
 from drake_cable.closed_loop import build_closed_loop
 from drake_cable.emulator.arm import ArmEmulator
 from drake_cable.emulator.lockstep import clock_client, clock_listener, serve_clock
@@ -29,7 +30,7 @@ from drake_cable.hardware.transport import FdPort, SerialTransport, open_pty_pai
 from drake_cable.learning.ilc import run_ilc
 from drake_cable.model.caspr import import_caspr_folder
 from drake_cable.model.robot import load_robot
-from drake_cable.output_set import ERROR_LOG, check_writable_folder
+from drake_cable.output_set import check_writable_folder
 from drake_cable.outputs import prepare_run_folder, write_run
 from drake_cable.realtime import elevate, restore
 from drake_cable.run_loop import simulate
@@ -37,56 +38,6 @@ from drake_cable.runner import run_scenario, run_with_emulator
 from drake_cable.scenario import apply_overrides, load_scenario
 from drake_cable.study import run_study
 from drake_cable.visualization.media import pose_of, show_robot
-
-#: Where an unexpected error should be reported.
-REPORT_TO = "the drake-cable issue tracker (attach the log file named here)"
-#: The longest message printed (a message quoting a huge bad value is cut).
-MAX_MESSAGE = 600
-
-
-class UsageError(Exception):
-    """A command line argparse refuses (printed as one line plus a hint, exit status 2)."""
-
-    def __init__(self, prog: str, message: str):
-        super().__init__(message)
-        self.prog = prog
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # argparse prints the whole usage and exits; we print one line
-        raise UsageError(self.prog, message)
-
-
-def _positive_number(text: str) -> float:
-    """A finite number above zero (durations [s])."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {text!r}")
-    return value
-
-
-def _finite_number(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
-def _positive_count(text: str) -> int:
-    """A whole number ≥ 1 (iterations, workers, repeats)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
-    return value
 
 
 def _cmd_describe(args) -> int:
@@ -394,7 +345,7 @@ def _cmd_import_caspr(args) -> int:
         raise DrakeCableError(
             f"--out {out}: is a folder; name the model file to write (e.g. {out}/robot.yaml)"
         )
-    check_writable_folder(out.parent, f"--out {out}: the folder")
+    check_writable_folder(out.parent, f"--out {out}: the folder", create=False)
     report = import_caspr_folder(args.folder, args.out, cable_set=args.cable_set, op_set=args.op_set)
     robot = report.robot
     op = f"op set {report.operational_set}" if report.operational_set else "op space by the importer's rule"
@@ -446,20 +397,20 @@ def _cmd_show(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="drake-cable", description=__doc__.split("\n\n")[0])
+    parser = OneLineParser(prog="drake-cable", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("describe", help="print a robot's dimensions, cable lengths and tip position")
     p.add_argument("robot", help="bundled robot name (bmarm, spiderarm, fastkit_planar) or model file")
     p.add_argument(
-        "--q", type=_finite_number, nargs="+", help="joint positions (model order); default q_initial"
+        "--q", type=finite_number, nargs="+", help="joint positions (model order); default q_initial"
     )
     p.set_defaults(func=_cmd_describe)
 
     p = sub.add_parser("show", help="draw a robot at a pose: a PNG picture and a self-contained HTML scene")
     p.add_argument("robot", help="bundled robot name (bmarm, spiderarm, fastkit_planar) or model file")
     p.add_argument(
-        "--q", type=_finite_number, nargs="+", help="joint positions (model order); default q_initial"
+        "--q", type=finite_number, nargs="+", help="joint positions (model order); default q_initial"
     )
     p.add_argument("--out", required=True, help="output directory (gets ROBOT.png and ROBOT.html)")
     p.add_argument("--no-html", action="store_true", help="write only the PNG")
@@ -468,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="simulate a scenario headless and write summary, trace and plots")
     p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
-    p.add_argument("--duration", type=_positive_number, help="override the run duration [s]")
+    p.add_argument("--duration", type=positive_number, help="override the run duration [s]")
     _add_set_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_animation_option(p)
@@ -502,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="serial: a new pseudo-terminal (its path is printed first); lcm: the scenario's hardware.lcm.lcm_url",
     )
     p.add_argument(
-        "--duration", type=_positive_number, help="stop after this many seconds (default: until stopped)"
+        "--duration", type=positive_number, help="stop after this many seconds (default: until stopped)"
     )
     p.add_argument(
         "--lockstep",
@@ -516,14 +467,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")
     p.add_argument("--resume", action="store_true", help="continue the run found in --out")
     p.add_argument("--executor", choices=["serial", "process", "dask"], help="how rollouts run")
-    p.add_argument("--workers", type=_positive_count, help="worker processes (process, dask)")
+    p.add_argument("--workers", type=positive_count, help="worker processes (process, dask)")
     p.add_argument(
         "--scheduler", help="dask: an existing scheduler address (default: a private local cluster)"
     )
     p.add_argument(
-        "--iterations", type=_positive_count, help="override the optimiser's iterations (quick runs)"
+        "--iterations", type=positive_count, help="override the optimiser's iterations (quick runs)"
     )
-    p.add_argument("--duration", type=_positive_number, help="override the trajectory run duration [s]")
+    p.add_argument("--duration", type=positive_number, help="override the trajectory run duration [s]")
     _add_set_option(p)
     p.add_argument("--no-progress", action="store_true")
     _add_animation_option(p, "rollout_best/animation.html")
@@ -534,7 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output directory (cases resume from it)")
     p.add_argument("--quick", action="store_true", help="shortened runs and one ILC iteration (CI)")
     p.add_argument("--executor", choices=["serial", "process", "dask"])
-    p.add_argument("--workers", type=_positive_count)
+    p.add_argument("--workers", type=positive_count)
     p.add_argument("--scheduler", help="dask: an existing scheduler address")
     _add_set_option(p, "of every case's scenario")
     p.add_argument("--no-progress", action="store_true")
@@ -545,12 +496,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("what", choices=["model", "controller", "ilc", "hardware"])
     p.add_argument(
         "--repeats",
-        type=_positive_count,
+        type=positive_count,
         help="calls (model, default 2000), runs (controller, hardware: default 1) or rollouts (ilc, default 8)",
     )
-    p.add_argument(
-        "--duration", type=_positive_number, help="controller, ilc, hardware: shorten the runs [s]"
-    )
+    p.add_argument("--duration", type=positive_number, help="controller, ilc, hardware: shorten the runs [s]")
     p.add_argument(
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )
@@ -566,68 +515,19 @@ def _terminate(signum, frame):
     raise KeyboardInterrupt("SIGTERM")
 
 
-def _one_line(text: str) -> str:
-    text = " ".join(str(text).split())
-    return text if len(text) <= MAX_MESSAGE else text[: MAX_MESSAGE - 1] + "…"
-
-
-def _error(message: str, hint: str | None = None, prog: str = "drake-cable") -> int:
-    print(f"{prog}: error: {_one_line(message)}", file=sys.stderr)
-    if hint:
-        print(f"hint: {_one_line(hint)}", file=sys.stderr)
-    return 2
-
-
-def _log_internal_error(args) -> Path | None:
-    """Write the current exception's traceback to the output folder (if it exists) or the
-    temporary folder; returns the log's path (None if neither can be written)."""
-    text = f"drake-cable {' '.join(sys.argv[1:]) or '(in-process call)'}\n\n{traceback.format_exc()}"
-    out = getattr(args, "out", None)
-    places = []
-    if out and Path(out).is_dir():
-        places.append(Path(out) / ERROR_LOG)
-    places.append(Path(tempfile.gettempdir()) / f"drake-cable-error-{os.getpid()}.log")
-    for path in places:
-        try:
-            path.write_text(text, encoding="utf-8")
-            return path
-        except OSError:
-            continue
-    return None
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except UsageError as exc:
-        return _error(str(exc), f"{exc.prog} --help lists the arguments", exc.prog)
+        return print_error(str(exc), f"{exc.prog} --help lists the arguments", exc.prog)
     except SystemExit as exc:  # --help
         return exc.code if isinstance(exc.code, int) else 0
     previous = None
     if threading.current_thread() is threading.main_thread() and args.command != "emulate":
         previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        return args.func(args)
-    except DrakeCableError as exc:
-        return _error(exc.message, exc.hint)
-    except KeyboardInterrupt:
-        print("drake-cable: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # e.g. `drake-cable describe bmarm | head`
-        sys.stderr.close()
-        return 0
-    except OSError as exc:  # the machine's refusal (a file, a device, memory): not a bug
-        where = f"{exc.filename}: " if exc.filename else ""
-        return _error(f"{where}{exc.strerror or exc}")
-    except MemoryError:
-        return _error("out of memory")
-    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback in a log
-        log = _log_internal_error(args)
-        kept = f"the traceback is in {log}" if log else "the traceback could not be written"
-        print(f"drake-cable: internal error: {_one_line(f'{type(exc).__name__}: {exc}')}", file=sys.stderr)
-        print(f"hint: this is a bug; {kept}; please report it to {REPORT_TO}", file=sys.stderr)
-        return 3
+        return run_guarded(args.func, args)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)

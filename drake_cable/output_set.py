@@ -73,24 +73,39 @@ def step(name: str) -> None:
 # ---------------------------------------------------------------------------------- the folder
 
 
+_KIND_NAMES = {"run": "a run", "ilc": "an ILC", "study": "a study"}
+
+
+def _a(kind: str) -> str:
+    return _KIND_NAMES.get(kind, f"a {kind}")
+
+
 def _reason(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
 
 
-def check_writable_folder(folder: str | Path, what: str = "output folder") -> Path:
-    """``folder`` exists as a directory (created if needed, with its parents) in which files can
-    be created; raises :class:`OutputError` naming it."""
+def check_writable_folder(folder: str | Path, what: str = "output folder", *, create: bool = True) -> Path:
+    """``folder`` is a directory in which files can be created, or (not there yet) can be
+    created: its nearest existing ancestor is a directory that takes new entries. ``create``:
+    also create it. Raises :class:`OutputError` naming it."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"{what} {folder}: exists and is not a folder", hint="choose another --out")
+    ancestor = folder
+    while not (ancestor.exists() or ancestor.is_symlink()) and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputError(f"{what} {folder}: {ancestor} is not a folder", hint="choose another --out")
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / f".drake-cable-probe-{os.getpid()}-{secrets.token_hex(4)}"
+        probe = ancestor / f".drake-cable-probe-{os.getpid()}-{secrets.token_hex(4)}"
         probe.mkdir()
         probe.rmdir()
+        if create:
+            folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(
-            f"{what} {folder}: cannot create files there ({_reason(exc)})", hint="choose another --out"
+            f"{what} {folder}: cannot create files in {ancestor} ({_reason(exc)})",
+            hint="choose another --out",
         ) from None
     return folder
 
@@ -152,13 +167,19 @@ def prepare_folder(
     """Check ``out`` before a command computes anything: it is (or can be created as) a folder
     beside which files can be created, and it is empty, a set of ``kind`` or holds only files
     ``legacy`` accepts (an older drake-cable's). Puts back an old set a killed two-rename swap left
-    beside it and removes dead writers' temporary folders. Creates the parent, not ``out``."""
-    out = Path(out)
-    if out.is_symlink():
-        out = Path(os.path.realpath(out))
+    beside it and removes dead writers' temporary folders. Creates nothing; returns the folder's
+    absolute path (a symbolic link's target)."""
+    given = out
+    out = Path(os.path.realpath(out) if Path(out).is_symlink() else os.path.abspath(out))
+    cwd = Path.cwd()
+    if out == cwd or out in cwd.parents:
+        raise OutputError(
+            f"{what} {given}: is the current folder or holds it (its contents are replaced as a whole)",
+            hint="name a folder inside it, e.g. --out runs/NAME",
+        )
     if out.exists() and not out.is_dir():
         raise OutputError(f"{what} {out}: exists and is not a folder", hint="choose another --out")
-    check_writable_folder(out.parent, f"{what} {out}: the parent folder")
+    check_writable_folder(out.parent, f"{what} {out}: the parent folder", create=False)
     try:
         _recover(out)
     except OSError as exc:
@@ -169,7 +190,7 @@ def prepare_folder(
     if manifest is not None:
         if manifest["kind"] != kind:
             raise OutputError(
-                f"{what} {out}: holds the outputs of a {manifest['kind']}, not of a {kind}",
+                f"{what} {out}: holds the outputs of {_a(manifest['kind'])}, not of {_a(kind)}",
                 hint="choose another --out",
             )
         return out
@@ -181,7 +202,7 @@ def prepare_folder(
     if foreign:
         shown = ", ".join(sorted(foreign)[:3]) + (" …" if len(foreign) > 3 else "")
         raise OutputError(
-            f"{what} {out}: holds files that are not a drake-cable {kind}'s outputs ({shown}); "
+            f"{what} {out}: holds files that are not the outputs of {_a(kind)} ({shown}); "
             "its contents would be replaced",
             hint="choose an empty or new folder for --out",
         )
@@ -257,7 +278,7 @@ def set_problems(folder: str | Path, kind: str | None = None) -> list[str]:
     if manifest is None:
         return [f"{folder}: no readable {MANIFEST}"]
     if kind is not None and manifest["kind"] != kind:
-        return [f"{folder}: a {manifest['kind']}, not a {kind}"]
+        return [f"{folder}: {_a(manifest['kind'])}, not {_a(kind)}"]
     problems = []
     files, sets = _listing(folder)
     expected_files, expected_sets = manifest.get("files", {}), manifest.get("sets", {})
@@ -310,6 +331,7 @@ class OutputSet:
         self.path = self.out.parent / f".{self.out.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
         try:
             step(f"{self.kind}: begin")
+            self.out.parent.mkdir(parents=True, exist_ok=True)
             self.path.mkdir()
             for name in self.carry:
                 src = self.out / name
@@ -345,7 +367,7 @@ class OutputSet:
             else:
                 where = _last_step.removeprefix(f"{self.kind}: ").removeprefix("write ")
             raise OutputError(
-                f"{self.out}: cannot write the {self.kind}'s outputs ({_reason(exc)}: {where}); "
+                f"{self.out}: cannot write the outputs of {_a(self.kind)} ({_reason(exc)}: {where}); "
                 "the folder keeps its previous outputs"
             ) from None
 

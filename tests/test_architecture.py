@@ -28,6 +28,7 @@ LAYERS = [
     ["outputs"],  # a run's files
     ["runner", "learning"],  # runs and the ILC
     ["study", "bench"],  # studies, benchmarks
+    ["cli_errors"],  # how the command line reports errors
     ["cli"],  # the command line
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}

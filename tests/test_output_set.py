@@ -113,7 +113,7 @@ def test_foreign_folders_and_other_kinds_are_refused_before_anything_is_written(
         prepare_folder(home, "run")
     assert "empty or new folder" in info.value.hint
     run = write_set(tmp_path / "run", {"summary.json": "{}"})
-    with pytest.raises(OutputError, match="outputs of a run, not of a ilc"):
+    with pytest.raises(OutputError, match="outputs of a run, not of an ILC"):
         prepare_folder(run, "ilc")
     legacy = tmp_path / "legacy"  # an older drake-cable's run folder (no manifest)
     legacy.mkdir()
@@ -122,20 +122,30 @@ def test_foreign_folders_and_other_kinds_are_refused_before_anything_is_written(
     assert (home / "thesis.tex").read_text() == "mine"
 
 
+def test_the_current_folder_and_its_parents_are_refused(tmp_path, monkeypatch):
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    for where in (".", str(here), str(tmp_path), "sub/.."):
+        with pytest.raises(OutputError, match="is the current folder or holds it"):
+            prepare_folder(where, "run")
+    assert prepare_folder("sub", "run") == here / "sub"  # a folder inside is fine (absolute)
+
+
 @pytest.mark.parametrize(
     "where, reason",
     [
-        ("/proc/x", "cannot create files there"),
+        ("/proc/x", "cannot create files in /proc"),
         ("FILE", "exists and is not a folder"),
         ("FILE/sub", "exists and is not a folder"),
-        ("FILE/a/b", "cannot create files there"),
+        ("FILE/a/b", "FILE is not a folder"),
         ("/dev/null", "exists and is not a folder"),
     ],
 )
 def test_unusable_output_folders_are_refused_in_one_line(tmp_path, where, reason):
     (tmp_path / "FILE").write_text("x")
     path = where.replace("FILE", str(tmp_path / "FILE"))
-    with pytest.raises(OutputError, match=reason) as info:
+    with pytest.raises(OutputError, match=reason.replace("FILE", str(tmp_path / "FILE"))) as info:
         prepare_folder(path, "run")
     assert path.split("/")[1] in str(info.value) and "\n" not in str(info.value)
 

@@ -132,7 +132,6 @@ def _finished_report(out: Path) -> dict | None:
 
 def _start_or_resume(out: Path, scenario: Scenario, settings: ILCSettings, parts, resume: bool, n: int):
     """(state, resumed, finished report or None)."""
-    prepare_folder(out, "ilc", is_ilc_file)  # before any rollout: a bad folder must not cost the run
     path = out / "checkpoint.json"
     stamp = fingerprint(scenario)
     if path.exists() or path.is_symlink():
@@ -197,7 +196,9 @@ def run_ilc(
             f"{scenario.name}: theta: the ILC needs a finite θ₀ (β > 0), got {theta0.tolist()}"
         )
     lower, upper = settings.bounds(n)
-    out = Path(out_dir)
+    out = prepare_folder(
+        out_dir, "ilc", is_ilc_file
+    )  # before any rollout: a bad folder must not cost the run
     state, resumed, finished = _start_or_resume(out, scenario, settings, parts, resume, n)
     if finished is not None:
         return ILCResult(finished, out, resumed=True)
