@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 
 from drake_cable.closed_loop import build_closed_loop
-from drake_cable.config.trajectory import TrajectoryConfig
+from drake_cable.config.trajectory import MAX_DURATION, TrajectoryConfig
 from drake_cable.control.null_space import null_space_projector
 from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
 from drake_cable.errors import DrakeCableError
@@ -43,9 +43,9 @@ from drake_cable.model.model_library import bundled_models
 from drake_cable.model.robot import CableRobot, load_robot
 from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
 from drake_cable.model.workspace import Workspace, estimate_workspace, movable_axes
-from drake_cable.outputs import write_run
+from drake_cable.outputs import SCENARIO_FILE, prepare_run_folder, write_run
 from drake_cable.run_loop import RunResult, simulate
-from drake_cable.scenario import load_scenario
+from drake_cable.scenario import parse_scenario
 from drake_cable.trajectories import make_trajectory
 
 __all__ = [
@@ -56,6 +56,7 @@ __all__ = [
     "FirstRun",
     "TrajectoryPlan",
     "first_run",
+    "first_scenario",
     "generic_controller",
     "plan_trajectory",
     "write_first_scenario",
@@ -274,13 +275,13 @@ def fast_mode_note(robot: CableRobot, rate_hz: float) -> str | None:
     )
 
 
-def write_first_scenario(
-    model: str, out_dir: str | Path, shape: str = "helix", duration: float = 10.0, rate_hz: float = 100.0
-):
-    """Write ``out_dir/scenario.yaml`` for a first run on ``model`` (a bundled name or a model
-    file) at ``rate_hz``; returns (path, robot, plan)."""
-    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0.0):
-        raise DrakeCableError(f"--duration: must be a positive number of seconds, got {duration}")
+def first_scenario(model: str, shape: str = "helix", duration: float = 10.0, rate_hz: float = 100.0):
+    """The text of the scenario file of a first run on ``model`` (a bundled name or a model
+    file) at ``rate_hz``; returns (text, robot, plan)."""
+    if not (isinstance(duration, (int, float)) and 0.0 < duration <= MAX_DURATION):
+        raise DrakeCableError(
+            f"--duration: must be a positive number of seconds up to {MAX_DURATION:g}, got {duration}"
+        )
     if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and 0.0 < rate_hz <= 10_000.0):
         raise DrakeCableError(f"--rate: must be a control rate in (0, 10000] Hz, got {rate_hz}")
     robot = load_robot(model)
@@ -309,10 +310,19 @@ def write_first_scenario(
         *[f"#   - {note}" for note in plan.notes],
         "",
     ]
+    text = "\n".join(header) + yaml.safe_dump(scenario, sort_keys=False, default_flow_style=None)
+    return text, robot, plan
+
+
+def write_first_scenario(
+    model: str, out_dir: str | Path, shape: str = "helix", duration: float = 10.0, rate_hz: float = 100.0
+):
+    """Write ``out_dir/scenario.yaml`` (:func:`first_scenario`); returns (path, robot, plan)."""
+    text, robot, plan = first_scenario(model, shape, duration, rate_hz)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    path = out / "scenario.yaml"
-    path.write_text("\n".join(header) + yaml.safe_dump(scenario, sort_keys=False, default_flow_style=None))
+    path = out / SCENARIO_FILE
+    path.write_text(text)
     return path, robot, plan
 
 
@@ -335,10 +345,14 @@ def first_run(
     animation: bool = True,
     progress: bool = False,
 ) -> FirstRun:
-    """``drake-cable try``: write the scenario file, run it as ``run`` would from that file, and
-    write the outputs (summary.json gets a ``first_run`` section: size, goal, workspace)."""
-    path, _, plan = write_first_scenario(model, out_dir, shape, duration, rate_hz)
-    scenario = load_scenario(path)
+    """``drake-cable try``: make the scenario file, run it as ``run`` would from that file, and
+    write the outputs with the file as one set (summary.json gets a ``first_run`` section: size,
+    goal, workspace). ``out_dir`` is checked before anything runs."""
+    text, _, plan = first_scenario(model, shape, duration, rate_hz)
+    out = prepare_run_folder(out_dir)  # before the run: a bad --out must not cost it
+    path = out / SCENARIO_FILE
+    scenario = parse_scenario(text, str(path))
+    scenario.source = str(path)
     built = build_closed_loop(scenario)
     try:
         result = simulate(built, progress=progress)
@@ -354,5 +368,5 @@ def first_run(
         "workspace_lower": ws.lower.tolist(),
         "workspace_upper": ws.upper.tolist(),
     }
-    write_run(result, out_dir, scenario, built.robot, animation=animation)
+    write_run(result, out, scenario, built.robot, animation=animation, extra={SCENARIO_FILE: text})
     return FirstRun(result, path, plan)

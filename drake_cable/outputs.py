@@ -21,10 +21,20 @@ from drake_cable.scenario import scenario_to_dict
 from drake_cable.serialization import write_json
 from drake_cable.visualization.media import ANIMATION_ERROR_FILE, ANIMATION_FILE, write_run_animation
 
-__all__ = ["RUN_FILES", "is_run_file", "prepare_run_folder", "write_run", "write_run_files"]
+__all__ = ["RUN_FILES", "SCENARIO_FILE", "is_run_file", "prepare_run_folder", "write_run", "write_run_files"]
 
+#: The scenario file ``drake-cable try`` writes with its run.
+SCENARIO_FILE = "scenario.yaml"
 #: The files of a run folder (patterns), also those an older drake-cable wrote without a manifest.
-RUN_FILES = ("summary.json", "trace.npz", "*.png", ANIMATION_FILE, "plot_error.txt", ANIMATION_ERROR_FILE)
+RUN_FILES = (
+    "summary.json",
+    "trace.npz",
+    "*.png",
+    ANIMATION_FILE,
+    "plot_error.txt",
+    ANIMATION_ERROR_FILE,
+    SCENARIO_FILE,
+)
 
 
 def is_run_file(path: Path) -> bool:
@@ -76,10 +86,15 @@ def write_run(
     robot=None,
     *,
     animation: bool = True,
+    extra: dict[str, str] | None = None,
 ) -> Path:
-    """Write the run's files (:func:`write_run_files`) as one set replacing ``out_dir`` (created
-    if needed); raises :class:`~drake_cable.errors.OutputError` when they cannot be written (the
-    folder then keeps its previous run)."""
+    """Write the run's files (:func:`write_run_files`) and the text files ``extra`` (name → text,
+    e.g. ``try``'s scenario.yaml) as one set replacing ``out_dir`` (created if needed); raises
+    :class:`~drake_cable.errors.OutputError` when they cannot be written (the folder then keeps
+    its previous run)."""
     with OutputSet(out_dir, "run", legacy=is_run_file) as s:
+        for name, text in (extra or {}).items():
+            step(f"write {name}")
+            (s.path / name).write_text(text, encoding="utf-8")
         write_run_files(result, s.path, scenario, robot, animation=animation)
     return s.out

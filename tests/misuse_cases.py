@@ -167,6 +167,20 @@ def cli_misuses(tmp: Path) -> list[Case]:
         Case("emulate: a simulation scenario", ["emulate", "bmarm_star", "--duration", "0.2"]),
         Case("emulate: unknown transport", ["emulate", "bmarm_helix_hardware", "--transport", "usb"]),
         Case("emulate: missing file", ["emulate", "/nonexistent/x.yaml"]),
+        Case("try: no model", ["try"]),
+        Case("try: no --out", ["try", "bmarm"]),
+        Case("try: unknown model", ["try", "no_such_robot", "--out", out]),
+        Case("try: extra positional", ["try", "bmarm", "spiderarm", "--out", out]),
+        Case("try: unknown trajectory", ["try", "bmarm", "--trajectory", "square", "--out", out]),
+        Case("try: --duration 1e300", ["try", "bmarm", "--duration", "1e300", "--out", out]),
+        Case("try: --duration nan", ["try", "bmarm", "--duration", "nan", "--out", out]),
+        Case("try: --duration -1", ["try", "bmarm", "--duration", "-1", "--out", out]),
+        Case("try: --rate 0", ["try", "bmarm", "--rate", "0", "--out", out]),
+        Case("try: --rate inf", ["try", "bmarm", "--rate", "inf", "--out", out]),
+        Case("try: --out /proc/x", ["try", "bmarm", "--duration", "0.2", "--out", "/proc/x"]),
+        Case("try: --out someone's folder", ["try", "bmarm", "--duration", "0.2", "--out", str(p["foreign"])]),
+        Case("try: --out an ILC's folder", ["try", "bmarm", "--duration", "0.2", "--out", str(p["ilc_folder"])]),
+        Case("try: a binary model", ["try", str(p["binary_yaml"]), "--out", out]),
         Case("bench: nothing", ["bench"]),
         Case("bench: unknown benchmark", ["bench", "gpu"]),
         Case("import: no source", ["import"]),
@@ -198,8 +212,17 @@ def cli_misuses(tmp: Path) -> list[Case]:
         ("bench --repeats", ["bench", "model", "--repeats"]),
         ("bench --duration", ["bench", "controller", "--duration"]),
     ]
+    always = {  # the issue's own examples, then three drawn
+        "run --duration": ["inf", "nan", "-1"],
+        "ilc --duration": ["-1"],
+        "ilc --iterations": ["0"],
+        "ilc --workers": ["0"],
+        "study --workers": ["0"],
+    }
     for label, argv in numeric:
-        for value in rng.sample(GARBLED_NUMBERS, 3):
+        fixed = always.get(label, [])
+        drawn = rng.sample([v for v in GARBLED_NUMBERS if v not in fixed], 3)
+        for value in fixed + drawn:
             cases.append(Case(f"{label} {value!r}", [*argv, value]))
     for value in rng.sample(GARBLED_REALS, 3):
         cases.append(Case(f"describe --q {value!r}", ["describe", "fastkit_planar", "--q", value]))

@@ -30,7 +30,7 @@ def test_the_corpus_covers_every_subcommand(tmp_path):
     cases = cli_misuses(tmp_path)
     assert len(cases) >= 40
     commands = {c.argv[0] for c in cases if c.argv}
-    assert {"run", "describe", "show", "study", "ilc", "emulate", "bench", "import"} <= commands
+    assert {"run", "describe", "show", "study", "ilc", "emulate", "bench", "import", "try"} <= commands
 
 
 def test_every_misuse_gives_one_clear_line_in_process(tmp_path, capsys, monkeypatch):

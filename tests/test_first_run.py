@@ -21,6 +21,7 @@ from drake_cable.first_run import (
 )
 from drake_cable.model.loader import parse_spec
 from drake_cable.model.workspace import estimate_workspace
+from drake_cable.output_set import set_problems
 from tests.model_cases import straight_arm
 
 
@@ -30,6 +31,7 @@ def test_try_runs_a_small_model_end_to_end_and_its_scenario_reproduces_it(tmp_pa
     assert rc == 0
     for name in ("scenario.yaml", "summary.json", "trace.npz", "tracking.png", "animation.html"):
         assert (out / name).is_file(), name
+    assert set_problems(out, "run") == []  # the scenario file is part of the run's set
     summary = json.loads((out / "summary.json").read_text())
     first = summary["first_run"]
     assert summary["success"] is True and summary["ticks"] == 150
