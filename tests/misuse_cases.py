@@ -322,12 +322,41 @@ def checkpoint_corruptions(valid: bytes) -> list[tuple[str, bytes | str]]:
     return cases
 
 
-def write_corruption(path: Path, content: bytes | str) -> None:
-    """Put one corruption at ``path`` (the checkpoint's place)."""
+def history_corruptions(history: bytes) -> list[tuple[str, bytes | str | None]]:
+    """Changes of the history.csv beside a valid checkpoint, which must then disagree with it
+    (None: the file removed; "folder": a folder in its place)."""
+    lines = history.splitlines(keepends=True)
+    assert len(lines) >= 3, "the history needs two rows"
+    cells = lines[1].split(b",")
+    cells[3] = b"0.5" if cells[3] != b"0.5" else b"0.25"  # P of the first rollout
+    return [
+        ("history.csv missing", None),
+        ("history.csv empty", b""),
+        ("history.csv truncated to 50 %", history[: len(history) // 2]),
+        ("history.csv without its last row", b"".join(lines[:-1])),
+        ("history.csv with a row more", history + lines[-1]),
+        ("history.csv rows swapped", b"".join([lines[0], lines[2], lines[1], *lines[3:]])),
+        ("history.csv a P edited", b"".join([lines[0], b",".join(cells), *lines[2:]])),
+        ("history.csv a folder", "folder"),
+    ]
+
+
+def folder_corruptions(checkpoint: bytes, history: bytes) -> list[tuple[str, str, bytes | str | None]]:
+    """(case, file name in the ILC folder, content): the checkpoint's corruptions, then the
+    history's (:func:`checkpoint_corruptions`, :func:`history_corruptions`)."""
+    return [(name, "checkpoint.json", c) for name, c in checkpoint_corruptions(checkpoint)] + [
+        (name, "history.csv", c) for name, c in history_corruptions(history)
+    ]
+
+
+def write_corruption(path: Path, content: bytes | str | None) -> None:
+    """Put one corruption at ``path`` (the checkpoint's or the history's place; None: none)."""
     if path.is_dir() and not path.is_symlink():
         path.rmdir()
     elif path.exists() or path.is_symlink():
         path.unlink()
+    if content is None:
+        return
     if content == "fifo":
         os.mkfifo(path)
     elif content == "folder":
@@ -341,6 +370,8 @@ def write_corruption(path: Path, content: bytes | str) -> None:
 
 def fingerprint_of(path: Path) -> bytes | str:
     """What a refusal must leave unchanged: the bytes (or the kind of special file)."""
+    if not (path.exists() or path.is_symlink()):
+        return "missing"
     if path.is_fifo():
         return "fifo"
     if path.is_dir():

@@ -12,7 +12,13 @@ from drake_cable import output_set
 from drake_cable.cli import main
 from drake_cable.learning.checkpoint import RESTART_HINT, ILCError, read_checkpoint
 from tests.kill_harness import ILC_ARGS
-from tests.misuse_cases import checkpoint_corruptions, classify, fingerprint_of, write_corruption
+from tests.misuse_cases import (
+    checkpoint_corruptions,
+    classify,
+    fingerprint_of,
+    folder_corruptions,
+    write_corruption,
+)
 
 
 def ilc_argv(out):
@@ -45,16 +51,16 @@ def test_a_valid_checkpoint_reads_back_as_written(unfinished):
     assert json.loads(state.to_json()) == json.loads(path.read_text())
 
 
-def test_every_corruption_is_refused_in_one_line_and_the_checkpoint_is_kept(unfinished, tmp_path, capsys):
+def test_every_corruption_is_refused_in_one_line_and_the_folder_is_kept(unfinished, tmp_path, capsys):
     valid = (unfinished / "checkpoint.json").read_bytes()
-    cases = checkpoint_corruptions(valid)
-    assert len(cases) >= 30
+    cases = folder_corruptions(valid, (unfinished / "history.csv").read_bytes())
+    assert len(checkpoint_corruptions(valid)) >= 30 and len(cases) >= 38
     outcomes = {}
-    for i, (name, content) in enumerate(cases):
+    for i, (name, target, content) in enumerate(cases):
         out = shutil.copytree(unfinished, tmp_path / f"case{i}")
-        path = out / "checkpoint.json"
+        path = out / target
         write_corruption(path, content)
-        before = fingerprint_of(path)
+        before = {f: fingerprint_of(out / f) for f in ("checkpoint.json", "history.csv")}
         capsys.readouterr()
         try:
             code = main([*ilc_argv(out), "--resume"])
@@ -62,8 +68,8 @@ def test_every_corruption_is_refused_in_one_line_and_the_checkpoint_is_kept(unfi
             verdict = classify(code, err, names=str(path))
         except BaseException as exc:  # noqa: BLE001 - anything out of main() is a traceback
             verdict, err = "traceback", repr(exc)
-        if verdict == "clear" and fingerprint_of(path) != before:
-            verdict = "checkpoint changed"
+        if verdict == "clear" and {f: fingerprint_of(out / f) for f in before} != before:
+            verdict = "folder changed"
         if verdict == "clear" and "hint: " not in err:
             verdict = "no hint"
         outcomes[name] = (verdict, err.strip())
@@ -128,9 +134,16 @@ def test_a_bad_worker_count_is_an_error_before_anything_runs(tmp_path):
     assert not (tmp_path / "w").exists()
 
 
-def test_the_resumed_run_finishes_and_the_checkpoint_says_so(unfinished, tmp_path):
+def test_the_resumed_run_finishes_over_leftovers_and_the_checkpoint_says_so(unfinished, tmp_path):
     out = shutil.copytree(unfinished, tmp_path / "resumed")
+    valid = (out / "checkpoint.json").read_bytes()
+    dead = 2**22 + 4321  # above pid_max's default: a writer that no longer runs
+    leftover = tmp_path / f".resumed.tmp-{dead}-0123abcd"  # a killed writer's half-written set
+    leftover.mkdir()
+    (leftover / "checkpoint.json").write_bytes(valid[: len(valid) // 3])
+    (out / "checkpoint.json.tmp").write_bytes(valid[:100])  # an older drake-cable's partial write
     assert main([*ilc_argv(out), "--resume", "--no-animation"]) == 0
+    assert not leftover.exists() and not (out / "checkpoint.json.tmp").exists()
     state = read_checkpoint(out / "checkpoint.json")
     assert state.finished and json.loads((out / "ilc.json").read_text())["total_rollouts"] == len(
         state.records

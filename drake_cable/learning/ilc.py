@@ -39,7 +39,7 @@ from drake_cable.learning.checkpoint import RESTART_HINT, Checkpoint, ILCError, 
 from drake_cable.learning.executors import make_executor
 from drake_cable.learning.optimizers import make_optimizer, optimizer_from_state
 from drake_cable.learning.performance import Normalizer, phase_weights, phases, score
-from drake_cable.learning.report import is_ilc_file, replay, write_outputs, write_state
+from drake_cable.learning.report import history_csv, is_ilc_file, replay, write_outputs, write_state
 from drake_cable.model.robot import load_robot
 from drake_cable.output_set import OutputSet, prepare_folder
 from drake_cable.scenario import scenario_to_dict
@@ -114,7 +114,24 @@ def _resumed(path: Path, scenario: Scenario, settings: ILCSettings, parts, stamp
             f"(phases {state.phases}, θ of {sorted(widths) or dimension} for {n + 2})",
             hint=RESTART_HINT,
         )
+    _check_history(path.with_name("history.csv"), state, n)
     return state
+
+
+def _check_history(history: Path, state: Checkpoint, n: int) -> None:
+    """history.csv beside a checkpoint must be the one written with it (the two are one set):
+    anything else means the folder was changed since, and resuming would extend a history that
+    does not describe the run."""
+    expected = history_csv(state.records, n).encode()
+    problem = None
+    if not history.is_file():
+        problem = "missing (it is written with the checkpoint)" if not history.exists() else "not a file"
+    elif history.stat().st_size != len(expected) or history.read_bytes() != expected:
+        problem = f"does not agree with checkpoint.json ({len(state.records)} rollouts)"
+    if problem:
+        raise ILCError(
+            f"{history}: {problem}; the folder was changed since drake-cable wrote it", hint=RESTART_HINT
+        )
 
 
 def _finished_report(out: Path) -> dict | None:
