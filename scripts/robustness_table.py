@@ -29,10 +29,10 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from tests.misuse_cases import (  # noqa: E402
-    checkpoint_corruptions,
     classify,
     cli_misuses,
     fingerprint_of,
+    folder_corruptions,
     prepare,
     write_corruption,
 )
@@ -130,19 +130,21 @@ def ilc_row(run: Runner, work: Path) -> list[dict]:
     code, err, _ = run([*ILC, "--out", str(base)])
     assert code == 0, err
     valid = (base / "checkpoint.json").read_bytes()
-    for i, (name, content) in enumerate(checkpoint_corruptions(valid)):
+    for i, (name, target, content) in enumerate(
+        folder_corruptions(valid, (base / "history.csv").read_bytes())
+    ):
         out = shutil.copytree(base, work / f"corrupt{i}", symlinks=True)
-        path = out / "checkpoint.json"
+        path = out / target
         write_corruption(path, content)
-        before = fingerprint_of(path)
+        before = {f: fingerprint_of(out / f) for f in ("checkpoint.json", "history.csv")}
         code, err, hung = run([*ILC, "--out", str(out), "--resume"])
         verdict = classify(code, err, timed_out=hung, names=str(path))
-        if verdict == "clear" and fingerprint_of(path) != before:
+        if verdict == "clear" and {f: fingerprint_of(out / f) for f in before} != before:
             verdict = "unclear"
         if content == "fifo":
             path.unlink()
         shutil.rmtree(out, ignore_errors=True)
-        record(f"checkpoint: {name}", verdict, err)
+        record(f"{target}: {name}", verdict, err)
     empty = work / "empty"
     empty.mkdir(exist_ok=True)
     for name, argv in [

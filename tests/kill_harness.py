@@ -1,5 +1,6 @@
 """Kill a command at every write and rename step of its output sets (a helper of the tests, run
-in a process of its own: ``python -m tests.kill_harness KIND WORKDIR``; prints one JSON line).
+in a process of its own: ``python -m tests.kill_harness KIND[,KIND…] WORKDIR``; writes
+``WORKDIR/results.json``, or ``WORKDIR/KIND/results.json`` for several kinds).
 
 The command runs once in this process with ``drake_cable.output_set.STEP_HOOK`` set. At every
 step k the process forks: the child performs step k, goes on with the real command and is killed
@@ -115,19 +116,25 @@ def run(kind: str, work: Path) -> dict:
     for folder in (workspace, killed):
         shutil.rmtree(folder, ignore_errors=True)
         folder.mkdir(parents=True)
+    exchange = output_set._exchange
     if kind == "run_fallback":
         output_set._exchange = lambda a, b: False
-    first, second = commands(kind, work)
-    if first is not None:
-        assert main(first) == 0
-    shutil.rmtree(work / "old", ignore_errors=True)
-    shutil.copytree(workspace, work / "old", symlinks=True)
-    results = kill_at_every_step(workspace, killed, second)
+    try:
+        first, second = commands(kind, work)
+        if first is not None:
+            assert main(first) == 0
+        shutil.rmtree(work / "old", ignore_errors=True)
+        shutil.copytree(workspace, work / "old", symlinks=True)
+        results = kill_at_every_step(workspace, killed, second)
+    finally:
+        output_set._exchange = exchange
     shutil.rmtree(work / "new", ignore_errors=True)
     shutil.copytree(workspace, work / "new", symlinks=True)
     return {"kind": kind, "first": first, "second": second, "results": results}
 
 
 if __name__ == "__main__":
-    work = Path(sys.argv[2])
-    (work / "results.json").write_text(json.dumps(run(sys.argv[1], work)))
+    for kind in sys.argv[1].split(","):  # several kinds: one process, the imports paid once
+        work = Path(sys.argv[2]) / kind if "," in sys.argv[1] else Path(sys.argv[2])
+        work.mkdir(parents=True, exist_ok=True)
+        (work / "results.json").write_text(json.dumps(run(kind, work)))

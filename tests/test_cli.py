@@ -62,18 +62,10 @@ def test_every_misuse_gives_one_clear_line_in_process(tmp_path, capsys, monkeypa
 
 @pytest.mark.parametrize(
     "name",
-    [
-        "no command",
-        "run: --out /proc/x",
-        "ilc --workers '0'",
-        "emulate: a simulation scenario",
-        "import caspr: --out a folder",
-    ],
+    ["no command", "run: --out /proc/x", "ilc --workers '0'"],  # argparse's, ours, a range's
 )
 def test_the_real_entry_point_gives_the_same_one_line(tmp_path, name):
     cases = {c.name: c for c in cli_misuses(tmp_path / "files")}
-    if name not in cases:  # the garbled values are drawn: take the first --workers case
-        name = next(n for n in cases if n.startswith(name.split(" '")[0]))
     exe = Path(sys.executable).with_name("drake-cable")
     done = subprocess.run(
         [str(exe), *cases[name].argv], cwd=tmp_path, capture_output=True, text=True, timeout=300

@@ -164,7 +164,8 @@ def test_carried_entries_are_shared_not_rewritten_and_nested_sets_are_checked(tm
 # ---------------------------------------------------------------------------------- the commands
 
 
-def harness(kind: str, work: Path) -> dict:
+def harness(kind: str, work: Path) -> dict | None:
+    """Run tests/kill_harness.py for ``kind`` (several: comma-separated, results in work/KIND)."""
     done = subprocess.run(
         [sys.executable, "-m", "tests.kill_harness", kind, str(work)],
         cwd=REPO,
@@ -174,7 +175,7 @@ def harness(kind: str, work: Path) -> dict:
         timeout=600,
     )
     assert done.returncode == 0, done.stderr[-3000:]
-    return json.loads((work / "results.json").read_text())
+    return None if "," in kind else json.loads((work / "results.json").read_text())
 
 
 def leftovers(workspace: Path) -> list[str]:
@@ -193,9 +194,14 @@ def check_run(out: Path, versions: dict[str, dict]) -> str:
     return matches[0]
 
 
-@pytest.mark.parametrize("kind", ["run", "run_fallback"])
-def test_run_killed_after_every_step_leaves_the_old_or_the_new_run(tmp_path, kind):
-    data = harness(kind, tmp_path)
+def test_run_killed_after_every_step_leaves_the_old_or_the_new_run(tmp_path):
+    harness("run,run_fallback", tmp_path)  # one process: the imports paid once
+    for kind in ("run", "run_fallback"):
+        check_killed_runs(kind, tmp_path / kind)
+
+
+def check_killed_runs(kind: str, tmp_path: Path) -> None:
+    data = json.loads((tmp_path / "results.json").read_text())
     versions = {"old": contents(tmp_path / "old" / "out"), "new": contents(tmp_path / "new" / "out")}
     assert versions["old"] != versions["new"]
     seen = []
@@ -320,59 +326,71 @@ def test_study_killed_after_every_step_keeps_tables_and_case_folders_in_agreemen
 # ---------------------------------------------------------------------------------- a full disk
 
 ULIMIT_SCRIPT = """
-import json, resource, shutil, signal, sys
+import resource, shutil, signal, sys
 from pathlib import Path
 from drake_cable import output_set
 from drake_cable.cli import main
-from tests.kill_harness import ILC_ARGS, commands
+from tests.kill_harness import commands
 
-kind, work, limit = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
-first, second = commands(kind, work)
-if kind == "ilc":  # the old set: the ILC stopped before its final outputs
-    def stop(name, seen=[]):
-        seen.append(name)
-        if seen.count("ilc: begin") == 4:
-            raise KeyboardInterrupt
-    output_set.STEP_HOOK = stop
-    assert main(second) == 130
-    output_set.STEP_HOOK = None
-    second = second + ["--resume"]
-else:
-    assert main(first) == 0
-shutil.copytree(work / "workspace", work / "old", symlinks=True)
-print("--- the command under the limit:", file=sys.stderr, flush=True)
+root, limit = Path(sys.argv[1]), int(sys.argv[2])
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-sys.exit(main(second))
+soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+for kind in sys.argv[3:]:  # one process for the three: the imports are paid once
+    work = root / kind
+    work.mkdir()
+    first, second = commands(kind, work)
+    if kind == "ilc":  # the old set: the ILC stopped before its final outputs
+        def stop(name, seen=[]):
+            seen.append(name)
+            if seen.count("ilc: begin") == 4:
+                raise KeyboardInterrupt
+        output_set.STEP_HOOK = stop
+        assert main(second) == 130
+        output_set.STEP_HOOK = None
+        second = second + ["--resume"]
+    else:
+        assert main(first) == 0
+    shutil.copytree(work / "workspace", work / "old", symlinks=True)
+    print(f"--- {kind} under the limit:", file=sys.stderr, flush=True)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, hard))  # the soft limit: put back below
+    code = main(second)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+    print(f"--- {kind} exit {code}", file=sys.stderr, flush=True)
 """
 
 
-@pytest.mark.parametrize("kind", ["run", "ilc", "study"])
-def test_a_file_size_limit_keeps_the_old_set_and_gives_one_line(tmp_path, kind):
+def test_a_file_size_limit_keeps_the_old_set_and_gives_one_line(tmp_path):
+    kinds = ["run", "ilc", "study"]
     done = subprocess.run(
-        [sys.executable, "-c", ULIMIT_SCRIPT, kind, str(tmp_path), str(16 * 1024)],
+        [sys.executable, "-c", ULIMIT_SCRIPT, str(tmp_path), str(16 * 1024), *kinds],
         cwd=REPO,
         env=ENV,
         capture_output=True,
         text=True,
         timeout=600,
     )
-    limited = done.stderr.partition("--- the command under the limit:\n")[2]
-    lines = [line for line in limited.splitlines() if line.strip()]
-    assert done.returncode == 2, done.stderr[-3000:]
-    assert len(lines) == 1 and lines[0].startswith("drake-cable: error: ") and "File too large" in lines[0], (
-        lines
-    )
-    assert "previous outputs" in lines[0] and "Traceback" not in done.stderr
-    assert ".png" in lines[0] or ".npz" in lines[0] or ".json" in lines[0]  # the file that did not fit
-    workspace = tmp_path / "workspace"
-    assert leftovers(workspace) == []
-    out = workspace / "out"
-    if kind == "run":
-        assert contents(out) == contents(tmp_path / "old" / "out")
-    elif kind == "ilc":  # stopped before its final outputs, which do not fit
-        assert contents(out) == contents(tmp_path / "old" / "out")
-        assert not check_ilc(out)[2]
-    else:
-        assert check_study(out) == ["fastkit_star"]
-        assert contents(out / "fastkit_star") == contents(tmp_path / "old" / "out" / "fastkit_star")
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-3000:]
+    for kind in kinds:
+        limited = done.stderr.partition(f"--- {kind} under the limit:\n")[2].partition(f"--- {kind} exit ")
+        lines = [line for line in limited[0].splitlines() if line.strip()]
+        assert limited[2].startswith("2\n"), (kind, done.stderr[-3000:])
+        assert (
+            len(lines) == 1 and lines[0].startswith("drake-cable: error: ") and "File too large" in lines[0]
+        ), (
+            kind,
+            lines,
+        )
+        assert "previous outputs" in lines[0]
+        assert ".png" in lines[0] or ".npz" in lines[0] or ".json" in lines[0]  # the file that did not fit
+        work = tmp_path / kind
+        workspace = work / "workspace"
+        assert leftovers(workspace) == [], kind
+        out = workspace / "out"
+        if kind == "run":
+            assert contents(out) == contents(work / "old" / "out")
+        elif kind == "ilc":  # stopped before its final outputs, which do not fit
+            assert contents(out) == contents(work / "old" / "out")
+            assert not check_ilc(out)[2]
+        else:
+            assert check_study(out) == ["fastkit_star"]
+            assert contents(out / "fastkit_star") == contents(work / "old" / "out" / "fastkit_star")
