@@ -19,6 +19,7 @@ from drake_cable.errors import DrakeCableError
 from drake_cable.output_set import ERROR_LOG
 
 __all__ = [
+    "FOLDER_COMMANDS",
     "MAX_MESSAGE",
     "REPORT_TO",
     "OneLineParser",
@@ -97,17 +98,24 @@ def print_error(message: str, hint: str | None = None, prog: str = "drake-cable"
     return 2
 
 
+#: The commands whose ``--out`` is a folder (where an internal error's log goes).
+FOLDER_COMMANDS = ("run", "ilc", "study", "try", "show")
+
+
 def log_internal_error(args) -> Path | None:
-    """Write the current exception's traceback to the output folder (if it exists) or the
-    temporary folder; returns the log's path (None if neither can be written)."""
+    """Write the current exception's traceback to the command's output folder (created if it is
+    not there yet; the log is no part of any output set, see :mod:`drake_cable.output_set`) or,
+    without one or where it cannot be written, the temporary folder; returns the log's path
+    (None if neither can be written)."""
     text = f"drake-cable {' '.join(sys.argv[1:]) or '(in-process call)'}\n\n{traceback.format_exc()}"
     out = getattr(args, "out", None)
     places = []
-    if out and Path(out).is_dir():
+    if out and getattr(args, "command", None) in FOLDER_COMMANDS:
         places.append(Path(out) / ERROR_LOG)
     places.append(Path(tempfile.gettempdir()) / f"drake-cable-error-{os.getpid()}.log")
     for path in places:
         try:
+            path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text, encoding="utf-8")
             return path
         except OSError:

@@ -11,6 +11,7 @@ import pytest
 
 from drake_cable import cli, cli_errors
 from drake_cable.cli import main
+from drake_cable.output_set import OutputSet
 from tests.misuse_cases import classify, cli_misuses
 
 REPO = Path(__file__).resolve().parents[1]
@@ -108,11 +109,15 @@ def test_an_internal_error_of_a_run_logs_into_its_output_folder(tmp_path, capsys
         raise KeyError("oops")
 
     monkeypatch.setattr(cli, "run_scenario", broken)
-    out = tmp_path / "run"
-    out.mkdir()
+    out = tmp_path / "runs" / "new"  # not there yet: made for the log
     assert main(["run", "bmarm_star", "--out", str(out), "--no-progress"]) == 3
-    assert "KeyError" in (out / "drake-cable-error.log").read_text()
-    assert str(out / "drake-cable-error.log") in capsys.readouterr().err
+    log = out / "drake-cable-error.log"
+    assert "Traceback (most recent call last)" in log.read_text() and "KeyError: 'oops'" in log.read_text()
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and str(log) in err[1] and "Traceback" not in "".join(err)
+    with OutputSet(out, "run") as s:  # the folder's next set: the log is no part of it
+        (s.path / "summary.json").write_text("{}")
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "summary.json"]
 
 
 def test_a_long_message_is_cut_to_one_line(capsys):
