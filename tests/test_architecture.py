@@ -29,6 +29,7 @@ LAYERS = [
     ["runner", "learning", "first_run"],  # runs, the ILC, a first run on any model
     ["study", "bench"],  # studies, benchmarks
     ["cli_errors"],  # how the command line reports errors
+    ["cli_parser"],  # the command line's arguments
     ["cli"],  # the command line
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}

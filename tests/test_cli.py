@@ -93,7 +93,7 @@ def test_an_internal_error_names_where_to_report_it_and_logs_the_traceback(tmp_p
     def broken(args):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(cli, "_cmd_describe", broken)
+    monkeypatch.setitem(cli.COMMANDS, "describe", broken)
     monkeypatch.setattr(cli_errors.tempfile, "gettempdir", lambda: str(tmp_path))
     assert main(["describe", "bmarm"]) == 3
     err = capsys.readouterr().err.splitlines()
