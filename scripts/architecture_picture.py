@@ -33,6 +33,7 @@ from tests.test_architecture import LAYERS  # noqa: E402
 #: What each layer is, bottom to top (the comments of LAYERS, shortened for the picture).
 LAYER_ROLES = [
     "base utilities",
+    "output folders written as one set",
     "settings (dataclasses + checks)",
     "scenario files, the robot, the wire protocol",
     "references; the math of one tick",
@@ -41,8 +42,10 @@ LAYER_ROLES = [
     "the loop around either station",
     "one run loop",
     "a run's files",
-    "runs and the ILC",
+    "runs, the ILC, a first run on any model",
     "studies, benchmarks",
+    "how the command line reports errors",
+    "the command line's arguments",
     "the command line",
 ]
 
