@@ -20,12 +20,26 @@ def _capped(message: str) -> str:
 
 
 class DrakeCableError(Exception):
-    """Base class of every error raised by drake-cable for bad input."""
+    """Base class of every error raised by drake-cable for bad input.
 
-    def __init__(self, *args):
+    Attributes:
+        hint: how to proceed, when the message alone does not say; ``str()`` appends it after
+            "; ", the command line prints it on a second line (:attr:`message` is the rest).
+    """
+
+    def __init__(self, *args, hint: str | None = None):
         if len(args) == 1 and isinstance(args[0], str):
             args = (_capped(args[0]),)
         super().__init__(*args)
+        self.hint = hint
+
+    @property
+    def message(self) -> str:
+        """The message without the hint."""
+        return super().__str__()
+
+    def __str__(self) -> str:
+        return f"{self.message}; {self.hint}" if self.hint else self.message
 
 
 class InputError(DrakeCableError):
@@ -69,3 +83,8 @@ class HardwareError(DrakeCableError):
 class CableGeometryError(DrakeCableError):
     """The cable geometry is undefined at a configuration (a segment of zero length, a swivel
     pulley's next attachment on its swivel axis or inside the pulley); names the cable."""
+
+
+class OutputError(DrakeCableError):
+    """An output folder cannot be used or written (not a folder, not writable, another
+    command's outputs, a full disk); the folder keeps its previous outputs."""

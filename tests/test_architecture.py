@@ -11,7 +11,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_cable"
 #: (acyclic); nothing of a higher layer.
 LAYERS = [
     ["errors", "rotations", "serialization", "realtime", "kernels"],  # base utilities, compiled kernels
-    ["files"],  # untrusted input text: caps, UTF-8, YAML and JSON, typed loading
+    [
+        "files",
+        "output_set",
+    ],  # untrusted input text (caps, UTF-8, YAML, JSON, typed); output folders written whole
     ["config"],  # settings: dataclasses with their checks
     ["scenario", "model", "hardware"],  # scenario files, the robot, the wire protocol
     ["trajectories", "control"],  # references; the math of one tick
@@ -28,6 +31,8 @@ LAYERS = [
     ["outputs"],  # a run's files
     ["runner", "learning", "first_run"],  # runs, the ILC, a first run on any model
     ["study", "bench", "bench_executors"],  # studies, benchmarks
+    ["cli_errors"],  # how the command line reports errors
+    ["cli_parser"],  # the command line's arguments
     ["cli"],  # the command line
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
