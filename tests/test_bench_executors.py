@@ -6,6 +6,7 @@ import pytest
 from drake_cable.bench_executors import bench_executors
 
 
+@pytest.mark.slow
 def test_rows_per_executor_with_the_same_results_and_consistent_overheads():
     rows = bench_executors("bmarm_helix_ilc", rollouts=2, workers=(1,), passes=1, duration=0.2)
     assert [(r["executor"], r["workers"]) for r in rows] == [("serial", 1), ("process", 1), ("dask", 1)]

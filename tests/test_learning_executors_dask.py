@@ -139,6 +139,7 @@ def comparable(out: Path) -> tuple[list[list[str]], list[dict]]:
     return [r[:wall] + r[wall + 1 :] for r in rows], records
 
 
+@pytest.mark.slow
 def test_ilc_on_a_lab_cluster_learns_what_the_serial_executor_learns(lab_cluster, tmp_path):
     assert main(ILC_ARGS + ["--out", str(tmp_path / "serial")]) == 0
     dask_args = ["--executor", "dask", "--scheduler", lab_cluster.address, "--workers", "2"]
@@ -156,6 +157,7 @@ def test_ilc_on_a_lab_cluster_learns_what_the_serial_executor_learns(lab_cluster
     assert a["best_P"] < a["P_theta0"]  # it learnt something, so the comparison is not vacuous
 
 
+@pytest.mark.slow
 def test_one_actor_per_worker_and_a_rollout_trace_comes_back_bit_for_bit(lab_cluster):
     scenario = apply_overrides(load_scenario("bmarm_star"), ["name=bmarm_star_ps", "theta.beta=0.01"])
     scenario.duration = 0.5
@@ -189,6 +191,7 @@ def untimed(key: str, value) -> np.ndarray:
     return np.delete(value, [DIAGNOSTIC_FIELDS.index(name) for name in TIMING_FIELDS], axis=1)
 
 
+@pytest.mark.slow
 def test_nothing_of_the_cluster_listens_beyond_loopback(lab_cluster):
     listening = []
     for p in lab_cluster.processes:

@@ -76,6 +76,7 @@ def test_short_ilc_improves_or_keeps_P_with_the_expected_rollouts(serial_run):
     json.loads((out / "ilc.json").read_text())  # strict JSON
 
 
+@pytest.mark.slow
 def test_process_pool_gives_identical_history(serial_run, tmp_path):
     _, serial_out = serial_run
     out = tmp_path / "pool"
@@ -84,6 +85,7 @@ def test_process_pool_gives_identical_history(serial_run, tmp_path):
     assert result.report["best_theta"] == json.loads((serial_out / "ilc.json").read_text())["best_theta"]
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_identical_history_on_loopback(serial_run, tmp_path):
     _, serial_out = serial_run
     out = tmp_path / "dask"
@@ -150,6 +152,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 def test_kill_and_resume_gives_the_uninterrupted_result(serial_run, tmp_path):
     _, serial_out = serial_run
     scenario_file = tmp_path / "bmarm_star_ps.yaml"

@@ -194,6 +194,7 @@ def check_run(out: Path, versions: dict[str, dict]) -> str:
     return matches[0]
 
 
+@pytest.mark.slow
 def test_run_killed_after_every_step_leaves_the_old_or_the_new_run(tmp_path):
     harness("run,run_fallback", tmp_path)  # one process: the imports paid once
     for kind in ("run", "run_fallback"):
@@ -247,6 +248,7 @@ def check_ilc(out: Path) -> tuple:
     return len(state.records), state.phase_index, state.finished
 
 
+@pytest.mark.slow
 def test_ilc_killed_after_every_step_leaves_a_checkpoint_and_history_that_agree(tmp_path):
     data = harness("ilc", tmp_path)
     final = check_ilc(tmp_path / "new" / "out")
@@ -305,6 +307,7 @@ def check_study(out: Path) -> list[str]:
     return cases
 
 
+@pytest.mark.slow
 def test_study_killed_after_every_step_keeps_tables_and_case_folders_in_agreement(tmp_path):
     data = harness("study", tmp_path)
     assert check_study(tmp_path / "old" / "out") == ["fastkit_star"]
