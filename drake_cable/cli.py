@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_cable import bench, bench_executors, cli_parser
+from drake_cable import bench, cli_parser
 from drake_cable.cli_errors import (
     UsageError,
     print_error,
@@ -82,7 +82,7 @@ def _cmd_bench(args) -> int:
     if args.what == "executors":
         rollouts = args.repeats or 8
         name = args.scenario or "spiderarm_rose_ilc"
-        rows = bench_executors.bench_executors(
+        rows = bench.bench_executors(
             name, rollouts=rollouts, workers=(1, 2), duration=args.duration, address=args.scheduler
         )
         where = f"Dask at {args.scheduler}" if args.scheduler else "Dask: a local cluster on 127.0.0.1"

@@ -30,7 +30,7 @@ LAYERS = [
     ["run_loop"],  # one run loop
     ["outputs"],  # a run's files
     ["runner", "learning", "first_run"],  # runs, the ILC, a first run on any model
-    ["study", "bench", "bench_executors"],  # studies, benchmarks
+    ["study", "bench"],  # studies, benchmarks
     ["cli_errors"],  # how the command line reports errors
     ["cli_parser"],  # the command line's arguments
     ["cli"],  # the command line

@@ -3,7 +3,7 @@ and overheads that add up (the figures themselves depend on the machine: not ass
 
 import pytest
 
-from drake_cable.bench_executors import bench_executors
+from drake_cable.bench.executors import bench_executors
 
 
 @pytest.mark.slow

@@ -5,6 +5,8 @@ ratios the performance goals are stated in, each measured within one run of one 
 * :mod:`~drake_cable.bench.controller` — the tick against its floor (one daqp solve plus one
   Drake update of M, C, G) and a run against the bare plant (:mod:`~drake_cable.bench.plant`);
 * :mod:`~drake_cable.bench.ilc` — ILC rollouts per second of the executors;
+* :mod:`~drake_cable.bench.executors` — rollouts/s against workers for the serial, process and Dask
+  executors, with the per-rollout overhead of each;
 * :mod:`~drake_cable.bench.plant` — the bare plant, replaying a run's generalized forces;
 * :mod:`~drake_cable.bench.hardware` — the real-time hardware loop against the emulated arm.
 
@@ -12,6 +14,7 @@ Timings are wall-clock on a possibly shared machine (:mod:`~drake_cable.bench.ti
 """
 
 from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller, summarize_controller
+from drake_cable.bench.executors import bench_executors
 from drake_cable.bench.hardware import bench_hardware
 from drake_cable.bench.ilc import bench_ilc
 from drake_cable.bench.model import ROBOTS, bench_model
@@ -21,6 +24,7 @@ __all__ = [
     "CONTROLLER_SCENARIOS",
     "ROBOTS",
     "bench_controller",
+    "bench_executors",
     "bench_hardware",
     "bench_ilc",
     "bench_model",
