@@ -253,6 +253,7 @@ def test_cli_run_emulate_real_time(tmp_path):
     assert not _alive(pid)
 
 
+@pytest.mark.slow
 def test_cli_run_emulate_lockstep(tmp_path):
     run = subprocess.run(
         [*CLI, "run", "bmarm_helix_hardware", "--emulate", "--lockstep", "--duration", "1.0"]
@@ -276,6 +277,7 @@ def test_cli_emulate_lcm_refuses_memq(capsys):
     assert "hardware.lcm.lcm_url is 'memq://'" in err and "only works inside one process" in err
 
 
+@pytest.mark.slow
 def test_cli_emulate_serial_lockstep_then_run_serial_port(tmp_path):
     emulator = subprocess.Popen(
         [*CLI, "emulate", "bmarm_helix_hardware", "--transport", "serial", "--lockstep"],
@@ -380,6 +382,7 @@ def _start_run(tmp_path, *extra):
     return proc, pid
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["ctrl_c", "sigterm", "sigkill", "failure"])
 def test_the_emulator_process_never_outlives_the_run(how, tmp_path):
     extra = ["--set", "hardware.emulator.stop_after=0.3"] if how == "failure" else ["--duration", "60"]

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+import yaml
 
 from drake_cable.runner import run_scenario
-from drake_cable.scenario import load_scenario
+from drake_cable.scenario import load_scenario, resolve_scenario_path
 from drake_cable.study import case_scenario, load_study, run_study
 
 
@@ -54,10 +55,15 @@ def test_the_shipped_study_lists_the_nine_cases_of_table_iv():
 @pytest.mark.slow
 @pytest.mark.parametrize("quick", [True])
 def test_quick_study_writes_all_nine_rows(tmp_path, quick):
-    rows = run_study("table4", tmp_path, quick=quick)
+    data = yaml.safe_load(resolve_scenario_path("table4").read_text())
+    data["quick_duration"] = 0.2  # shorter than the shipped quick mode (0.5 s, the notebook's)
+    study = tmp_path / "table4.yaml"
+    study.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp_path / "out"
+    rows = run_study(study, out, quick=quick)
     assert len(rows) == 9
-    md = (tmp_path / "table4.md").read_text()
-    csv = (tmp_path / "table4.csv").read_text().splitlines()
+    md = (out / "table4.md").read_text()
+    csv = (out / "table4.csv").read_text().splitlines()
     assert len(csv) == 1 + 2 * 9  # ours and the paper's row per case
     assert "QUICK MODE" in md and md.count("(paper)") == 9
     assert "Fail (t = 10 s)" in md  # the paper's failures are reproduced as the paper's values

@@ -99,6 +99,7 @@ def test_a_failed_run_is_animated_to_its_failure(tmp_path):
     assert "failed at t = " in doc["subtitle"] and "of 1 s" in doc["subtitle"]
 
 
+@pytest.mark.slow
 def test_ilc_animates_the_best_rollout_only(tmp_path):
     args = ["ilc", "bmarm_star", "--iterations", "1", "--duration", "0.2", "--no-progress"]
     args += ["--set", "theta.beta=0.01", "--set", "ilc.optimizer=pattern_search", "--out"]
@@ -129,6 +130,7 @@ SHIPPED = sorted(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_shipped_scenario_is_animated(name, tmp_path):
     args = ["run", name, "--duration", "0.3", "--no-progress", "--out", str(tmp_path)]
