@@ -10,7 +10,6 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -35,6 +34,8 @@ def test_notebook_runs_in_quick_mode(path, tmp_path, monkeypatch):
     monkeypatch.setenv("LCM_DEFAULT_URL", "memq://")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("TMPDIR", str(tmp_path))  # the notebooks' quick-mode result folders
+    from nbclient import NotebookClient  # only here: the newest-Python CI pass installs no kernel
+
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
         nb,
