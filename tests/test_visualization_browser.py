@@ -25,6 +25,9 @@ from drake_cable.visualization.palette import ROBOT_COLORS, cable_color, hex_to_
 from drake_cable.visualization.run_frames import frame_ticks
 from drake_cable.visualization.scene import robot_geometry, robot_layout
 
+# The browser draws the same pages under any Python: the newest-Python CI pass leaves these out.
+pytestmark = pytest.mark.slow
+
 REQUIRED = os.environ.get("DRAKE_CABLE_REQUIRE_BROWSER") == "1"
 SIZE = (1000, 700)
 SCENE_ONLY = "ui=0&play=0"  # panels hidden: only the canvas is compared
