@@ -11,8 +11,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drake_cable.kernels.cables import cable_geometry_into, cable_wrenches_into, project_wrenches_into
-from drake_cable.kernels.kinematics import body_poses_into, joint_kinematics_into
+from drake_cable.kernels.cables import (
+    ROUTING_ARGUMENTS,
+    cable_geometry_into,
+    cable_wrenches_into,
+    project_wrenches_into,
+)
+from drake_cable.kernels.kinematics import JOINT_ARGUMENTS, body_poses_into, joint_kinematics_into
 from drake_cable.kernels.structs import define_struct
 
 #: The cable force system's bundle: model → Drake indices (q_index, v_index), the Drake
@@ -25,25 +30,10 @@ ACTUATION_FIELDS = [
     "actuated_v",
     "m",
     "with_cables",
-    "order",
-    "parent",
-    "frame",
-    "axis",
-    "kind",
+    *JOINT_ARGUMENTS,
     "group_joint",
     "group_on_path",
-    "point_group",
-    "point_local",
-    "point_fixed",
-    "pulley_slot",
-    "pulley_next",
-    "pulley_F",
-    "pulley_axis",
-    "pulley_R",
-    "pulley_cable",
-    "seg_start",
-    "seg_end",
-    "seg_cable",
+    *ROUTING_ARGUMENTS,
     "q",
     "R",
     "p",

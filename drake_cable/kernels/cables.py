@@ -23,6 +23,23 @@ from drake_cable.kernels.swivel_pulley import pulley_exit_point
 #: Kinds of attachment points (``CableTables.point_kind``).
 WORLD_POINT, BODY_POINT, PULLEY_POINT = 0, 1, 2
 
+#: The routing arguments of :func:`cable_geometry_into` after X, in order (the names of
+#: ``CableTables.geometry_arguments`` without m); the kernel bundles hold them under these names.
+ROUTING_ARGUMENTS = [
+    "point_group",
+    "point_local",
+    "point_fixed",
+    "pulley_slot",
+    "pulley_next",
+    "pulley_F",
+    "pulley_axis",
+    "pulley_R",
+    "pulley_cable",
+    "seg_start",
+    "seg_end",
+    "seg_cable",
+]
+
 
 @njit(cache=True)
 def cable_geometry_into(

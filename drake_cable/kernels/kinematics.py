@@ -29,6 +29,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+#: The joint-tree arguments of :func:`joint_kinematics` after q, in order (the names of
+#: ``KinematicTree.kernel_arguments``); the kernel bundles hold them under these names.
+JOINT_ARGUMENTS = ["order", "parent", "frame", "axis", "kind"]
+
 
 @njit(cache=True)
 def joint_kinematics_into(q, order, parent, frame, axis, kind, R, p, a, o):

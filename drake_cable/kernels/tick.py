@@ -14,8 +14,9 @@ from __future__ import annotations
 
 from numba import njit
 
-from drake_cable.kernels.cables import cable_geometry_into, cable_jacobian_rows_into
+from drake_cable.kernels.cables import ROUTING_ARGUMENTS, cable_geometry_into, cable_jacobian_rows_into
 from drake_cable.kernels.kinematics import (
+    JOINT_ARGUMENTS,
     angular_jacobian_and_bias_into,
     body_poses_into,
     cable_point_jacobians_into,
@@ -32,27 +33,12 @@ from drake_cable.kernels.structs import define_struct
 #: the operational space (``OperationalSpace.kernel_arguments``), the body segments and the
 #: model → Drake coordinate indices.
 TICK_STATIC_FIELDS = [
-    "order",
-    "parent",
-    "frame",
-    "axis",
-    "kind",
+    *JOINT_ARGUMENTS,
     "revolute",
     "ancestor_or_self",
     "group_joint",
     "group_on_path",
-    "point_group",
-    "point_local",
-    "point_fixed",
-    "pulley_slot",
-    "pulley_next",
-    "pulley_F",
-    "pulley_axis",
-    "pulley_R",
-    "pulley_cable",
-    "seg_start",
-    "seg_end",
-    "seg_cable",
+    *ROUTING_ARGUMENTS,
     "A",
     "op_joint",
     "op_offset",
