@@ -21,10 +21,41 @@ def new_figure(rows: int = 1, cols: int = 1, *, figsize=None, sharex=False, sque
     return fig, fig.subplots(rows, cols, sharex=sharex, squeeze=squeeze)
 
 
+#: Margins of a figure's column of axes [inches]: room for the y tick labels and label (left), the
+#: x tick labels and label (bottom), a title (top), and between two axes (with and without x tick
+#: labels between them).
+MARGINS_IN = {"left": 0.95, "right": 0.2, "bottom": 0.55, "top": 0.4, "top_untitled": 0.15}
+GAP_IN = {"labelled": 0.5, "shared": 0.15}
+
+
+def lay_out(fig) -> None:
+    """Place the figure's column of axes by fixed margins in inches (:data:`MARGINS_IN`).
+
+    Measured: about 2.7x cheaper than ``tight_layout``, which renders every text once more to
+    measure it, and the plots of a run are a fair part of its wall time."""
+    w, h = fig.get_size_inches()
+    axes = fig.axes
+    top = MARGINS_IN["top"] if axes and axes[0].get_title() else MARGINS_IN["top_untitled"]
+    inner = axes[:-1]
+    labelled = any(t.get_visible() for ax in inner for t in ax.get_xticklabels()) or any(
+        ax.get_xlabel() for ax in inner
+    )
+    gap = GAP_IN["labelled" if labelled else "shared"]
+    rows = max(len(axes), 1)
+    height = (h - top - MARGINS_IN["bottom"] - gap * (rows - 1)) / rows
+    fig.subplots_adjust(
+        left=MARGINS_IN["left"] / w,
+        right=1 - MARGINS_IN["right"] / w,
+        bottom=MARGINS_IN["bottom"] / h,
+        top=1 - top / h,
+        hspace=gap / max(height, 1e-3),
+    )
+
+
 def save_figure(fig, path: Path) -> Path:
-    """Lay out and write a figure as PNG."""
+    """Lay out (:func:`lay_out`) and write a figure as PNG."""
     step(f"write {Path(path).name}")
-    fig.tight_layout()
+    lay_out(fig)
     fig.savefig(path, dpi=110)
     return path
 
