@@ -2,10 +2,12 @@
 workspace, generic untuned controller settings, the outputs of ``run`` and the editable scenario
 file that reproduces it (``drake-cable run DIR/scenario.yaml``).
 
-**The trajectory.** The workspace is estimated kinematically
-(:func:`~drake_cable.model.workspace.estimate_workspace`: the bounding box of the operational
-point over the start pose and 200 seeded poses within the joint limits). The trajectory's size s
-is 5 % of the box's largest side over the point's operational axes. It moves only along the axes
+**The trajectory.** The workspace is the static (wrench-feasible) workspace, estimated
+(:func:`~drake_cable.model.workspace.estimate_workspace`): the bounding box of the operational
+point over the poses that tensions within their bounds hold at rest (B a = G, the pre-flight's
+check), among the start pose, 200 seeded poses within the joint limits and 7 points on the
+joint-space segment from the start to each. The trajectory's size s is 5 % of the box's largest
+side over the point's operational axes. It moves only along the axes
 the point can move along at the start pose (:func:`~drake_cable.model.workspace.movable_axes`: a
 straight arm cannot move along itself). ``helix``: a spherical helix of 2 turns, radius s/2,
 height s, about one movable axis, in the plane of the other two; ``circle``: one turn of radius
@@ -148,8 +150,10 @@ def plan_trajectory(
     movable = [a for a in movable_axes(robot, q0) if a in own]
     size = _round(WORKSPACE_SHARE * float(np.max(extent[own])))
     notes = [
-        f"workspace (estimated: the operational point over q_initial and {workspace.samples} seeded "
-        f"poses within the joint limits): x {extent[0]:.4g} m, y {extent[1]:.4g} m, z {extent[2]:.4g} m",
+        f"workspace (static, wrench-feasible: the box of the operational point over the poses that "
+        f"tensions within bounds hold at rest, {workspace.held} of {workspace.tried} tried: q_initial, "
+        f"{workspace.samples} seeded poses within the joint limits and points on the segments to them): "
+        f"x {extent[0]:.4g} m, y {extent[1]:.4g} m, z {extent[2]:.4g} m",
         f"size s = 5 % of the largest side over the axes {''.join(_AXES[a] for a in own)}: {size:.4g} m",
     ]
     lost = [a for a in own if a not in movable]
@@ -158,6 +162,11 @@ def plan_trajectory(
             f"the point cannot move along {''.join(_AXES[a] for a in lost)} at q_initial (a singular "
             "start pose): the trajectory leaves that axis alone"
         )
+    if workspace.held <= 1 and not size > 0.0:
+        notes.append(
+            "no pose tried other than the start is held by tensions within bounds: it holds its start"
+        )
+        return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
     if not movable or not size > 0.0:
         notes.append("the point cannot move at all at q_initial: it holds its start")
         return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)

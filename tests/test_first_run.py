@@ -59,6 +59,10 @@ def test_the_plan_is_sized_from_the_workspace_and_held_statically(robots):
     plan = plan_trajectory(robot, "helix", 10.0)
     ws = estimate_workspace(robot)
     assert plan.size == pytest.approx(WORKSPACE_SHARE * ws.size, rel=1e-5)
+    assert (
+        plan.notes[0].startswith("workspace (static, wrench-feasible")
+        and f"{ws.held} of {ws.tried}" in plan.notes[0]
+    )
     assert plan.section["radius"] == pytest.approx(plan.size / 2, rel=1e-5)
     # BMArm cannot hold a 5.5 cm helix from its start (its tensions would pass 80 N): a circle it can
     assert plan.section["shape"] == "circle" and "no helix is, so a circle instead" in plan.notes[-1]
@@ -126,7 +130,10 @@ def test_an_infeasible_start_is_named_by_try(tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert rc == 1 and summary["success"] is False and summary["ticks"] == 0
     assert summary["failure_reason"].startswith("infeasible start pose")
-    assert (tmp_path / "out" / "scenario.yaml").is_file()
+    text = (tmp_path / "out" / "scenario.yaml").read_text()
+    # no pose tried is held by its weak cables: its static workspace is empty, the trajectory holds
+    assert "no pose tried other than the start is held by tensions within bounds" in text
+    assert yaml.safe_load(text)["trajectory"]["shape"] == "hold"
 
 
 @pytest.mark.parametrize(

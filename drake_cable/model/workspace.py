@@ -1,12 +1,22 @@
-"""A robot's operational workspace, estimated: where its (first) operational point can go, and
-along which world axes it can move from a pose.
+"""A robot's operational workspace, estimated: where its (first) operational point can be held
+at rest, and along which world axes it can move from a pose.
 
-The estimate is kinematic and cheap (no statics): the axis-aligned bounding box of the point over
-the start pose and ``samples`` poses drawn uniformly, with a fixed seed, within the joint limits
-(an infinite limit is replaced by q_initial ± π for a revolute coordinate, ± 1 m for a prismatic
-one). It says how big the robot is, not where its cables can hold it: a trajectory sized from it
-(``drake-cable try``: 5 % of its largest side) is small against the robot, and the run's
-pre-flight check and tracking tell whether the cables can follow it.
+**The estimate is of the static (wrench-feasible) workspace**, the poses at which tensions
+within the cables' bounds (and the direct actuators within theirs) hold the robot against
+gravity at rest: B(q) a = G(q), a_min ≤ a ≤ a_max — the workspace cable robotics normally means
+(CASPR's static/wrench-feasible workspace condition), and the same check the run's pre-flight
+and ``try``'s static dry run make (:func:`~drake_cable.model.statics.minimum_norm_actuation` is
+not None; a pose whose cable geometry is undefined counts as not held). The box is the
+axis-aligned bounding box of the operational point over the held poses among: the start pose,
+``samples`` poses drawn uniformly with a fixed seed within the joint limits (an infinite limit is
+replaced by q_initial ± π for a revolute coordinate, ± 1 m for a prismatic one), and, on the
+joint-space segment from q_initial to each of them, the ``steps − 1`` points that divide it into
+equal parts. The segment points sample the set more densely near the start pose, where it
+matters for a first trajectory and where uniform draws rarely land in a thin set: a 6-DoF
+platform's uniform orientations within ± π are almost never held (IPAnema_1: 0 of 200).
+
+It says how big the region is where the cables can hold the robot; whether a path through the
+start pose stays inside it is checked per path (``try``'s static dry run).
 """
 
 from __future__ import annotations
@@ -15,9 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
+from drake_cable.model.statics import minimum_norm_actuation
 
-__all__ = ["Workspace", "estimate_workspace", "movable_axes"]
+__all__ = ["Workspace", "estimate_workspace", "is_statically_held", "movable_axes"]
 
 #: Stand-ins for infinite joint limits around q_initial [rad], [m].
 OPEN_REVOLUTE_RANGE = np.pi
@@ -26,15 +38,19 @@ OPEN_PRISMATIC_RANGE = 1.0
 
 @dataclass(frozen=True)
 class Workspace:
-    """Bounding box of the operational point, world frame [m].
+    """Bounding box of the operational point over the held poses, world frame [m].
 
     Attributes:
-        lower, upper: (3,) corners. samples: how many poses were drawn (plus the start pose).
+        lower, upper: (3,) corners. samples: how many poses were drawn uniformly.
+        tried: how many poses were checked (the start, the draws, the segment points).
+        held: how many of them tensions within bounds hold at rest (the box's poses).
     """
 
     lower: np.ndarray
     upper: np.ndarray
     samples: int
+    tried: int = 0
+    held: int = 0
 
     @property
     def extent(self) -> np.ndarray:
@@ -61,16 +77,41 @@ def sampling_limits(robot: CableRobot) -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
-def estimate_workspace(robot: CableRobot, samples: int = 200, seed: int = 0) -> Workspace:
-    """The bounding box of the first operational point over q_initial and ``samples`` seeded
-    uniform poses within the joint limits (module docstring)."""
+def is_statically_held(robot: CableRobot, q) -> bool:
+    """Whether actuation within its bounds holds q at rest (B(q) a = G(q),
+    :func:`~drake_cable.model.statics.minimum_norm_actuation`); False where the cable geometry
+    is undefined at q."""
+    try:
+        return minimum_norm_actuation(robot, q) is not None
+    except CableGeometryError:
+        return False
+
+
+def sample_poses(robot: CableRobot, samples: int = 200, seed: int = 0, steps: int = 8) -> list[np.ndarray]:
+    """The poses the estimate checks, in order: q_initial, then for each of ``samples`` seeded
+    uniform draws q within :func:`sampling_limits` the points q_initial + (k/steps)(q −
+    q_initial), k = 1 … steps (the draw itself last)."""
     low, high = sampling_limits(robot)
     rng = np.random.default_rng(seed)
-    points = [robot.operational_point(robot.q_initial)]
+    q0 = np.asarray(robot.q_initial, dtype=float)
+    poses = [q0.copy()]
     for _ in range(samples):
-        points.append(robot.operational_point(rng.uniform(low, high)))
+        q = rng.uniform(low, high)
+        poses += [q0 + (k / steps) * (q - q0) for k in range(1, steps + 1)]
+    return poses
+
+
+def estimate_workspace(robot: CableRobot, samples: int = 200, seed: int = 0, steps: int = 8) -> Workspace:
+    """The static (wrench-feasible) workspace's bounding box (module docstring): the first
+    operational point over the poses of :func:`sample_poses` that :func:`is_statically_held`.
+    If none is held (not even the start), the box is the start point alone (size 0)."""
+    poses = sample_poses(robot, samples, seed, steps)
+    points = [robot.operational_point(q) for q in poses if is_statically_held(robot, q)]
+    held = len(points)
+    if not points:
+        points = [robot.operational_point(robot.q_initial)]
     points = np.array(points)
-    return Workspace(points.min(axis=0), points.max(axis=0), samples)
+    return Workspace(points.min(axis=0), points.max(axis=0), samples, len(poses), held)
 
 
 def movable_axes(robot: CableRobot, q, threshold: float = 0.05) -> np.ndarray:
