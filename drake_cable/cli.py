@@ -380,7 +380,7 @@ def _cmd_try(args) -> int:
         if "may diverge" in note:
             print(f"  note: {note}")
     print(
-        f"  trajectory: {plan.section['shape']}, size {plan.size:.4g} (5 % of the estimated workspace); "
+        f"  trajectory: {plan.section['shape']}, size {plan.size:.4g} (5 % of the estimated static workspace); "
         f"the run fails beyond {TRACKING_GOAL:.0%} of it"
     )
     animation = "" if args.no_animation else ", animation.html"

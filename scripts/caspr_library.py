@@ -19,7 +19,7 @@ fills "runs untuned" from ``docs/caspr_library_runs.json``.
 
 **The untuned runs** (``--run``, slow: minutes per model on a busy machine): every imported model
 runs ``drake-cable try FILE --duration 10`` (100 Hz, the generic settings, a helix or circle at
-5 % of the estimated workspace, failing beyond 10 % of its size) in its own process; its outcome
+5 % of the estimated static (wrench-feasible) workspace, failing beyond 10 % of its size) in its own process; its outcome
 (success or the failure and when, the position RMSE √(Σ RMSE_axis²), the max tracking error
 against the goal, the tick's p50) is stored in ``docs/caspr_library_runs.json`` under the
 model's folder, and the table is rewritten from it. ``--only`` reruns some models and keeps the
@@ -270,7 +270,8 @@ def build_table(library: Path, columns: dict[str, Column] | None = None, out_dir
         "--run`, stored in `caspr_library_runs.json`): 100 Hz, bmarm_star's settings plus the",
         "null-space damping / posture term (its gains corrected for the modes that grow under held",
         "tensions where the start pose has a fast one: `held_modes`), a helix (or a circle) at 5 % of",
-        "the estimated workspace;",
+        "the estimated static (wrench-feasible) workspace (the box of the operational point over",
+        "the seeded poses that tensions within bounds hold at rest);",
         "the run fails once the tracking error exceeds 10 % of the trajectory's size s, so **tracks**",
         "is the acceptance criterion (max error ≤ goal = 0.1 s). RMSE is of ‖e‖ over the position",
         "rows; tick p50 is the controller tick's median (wall clock, a busy 2-core machine).",
