@@ -18,7 +18,7 @@ from drake_cable.kernels.cables import (
     project_wrenches_into,
 )
 from drake_cable.kernels.kinematics import JOINT_ARGUMENTS, body_poses_into, joint_kinematics_into
-from drake_cable.kernels.structs import define_struct
+from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: The cable force system's bundle: model → Drake indices (q_index, v_index), the Drake
 #: velocities of the direct actuators, m, whether cables act on this port (``with_cables``),
@@ -48,6 +48,15 @@ ACTUATION_FIELDS = [
     "tau",
 ]
 ActuationDataType, ActuationData = define_struct("ActuationData", ACTUATION_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_actuation_data(*fields):
+    """A ActuationData from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return ActuationData(*fields)
+
+
+use_constructor(ActuationData, _new_actuation_data)
 
 
 @njit(cache=True)

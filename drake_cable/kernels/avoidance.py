@@ -20,7 +20,7 @@ from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_colu
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
 from drake_cable.kernels.kinematics import point_jacobian_into
 from drake_cable.kernels.segments import segment_distances_into
-from drake_cable.kernels.structs import define_struct
+from drake_cable.kernels.structs import define_struct, use_constructor
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
 
 
@@ -145,6 +145,15 @@ ManipulabilityDataType, ManipulabilityData = define_struct(
 
 
 @njit(cache=True)
+def _new_manipulability_data(*fields):
+    """A ManipulabilityData from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return ManipulabilityData(*fields)
+
+
+use_constructor(ManipulabilityData, _new_manipulability_data)
+
+
+@njit(cache=True)
 def manipulability(md, tb, v, with_gradient):
     """(K, ∇K (n,), q̈_a (n,)) at the tick in ``tb`` (:data:`TickBuffers`) with the bundle ``md``
     (:data:`ManipulabilityData`); without ``with_gradient``, K alone (from the SVD of L_c) and
@@ -224,6 +233,15 @@ INTERFERENCE_FIELDS = [
     "JQ",
 ]
 InterferenceDataType, InterferenceData = define_struct("InterferenceData", INTERFERENCE_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_interference_data(*fields):
+    """A InterferenceData from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return InterferenceData(*fields)
+
+
+use_constructor(InterferenceData, _new_interference_data)
 
 
 @njit(cache=True)

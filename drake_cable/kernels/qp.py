@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drake_cable.kernels.structs import define_struct
+from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: daqp's infinity: bounds beyond it are clipped to it.
 BIG = 1e30
@@ -43,6 +43,15 @@ QP_FIELDS = [
     "sense",
 ]
 QPArraysType, QPArrays = define_struct("QPArrays", QP_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_qp_arrays(*fields):
+    """A QPArrays from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return QPArrays(*fields)
+
+
+use_constructor(QPArrays, _new_qp_arrays)
 
 
 @njit(cache=True)

@@ -7,6 +7,11 @@ caller holds (no copies): a kernel's writes are seen through them.
 
 Attribute access from Python on a bundle is slow (a compiled getter per access); Python code
 keeps its own references to the arrays instead.
+
+Construction from Python goes through a constructor compiled with ``cache=True`` in the module
+that defines the bundle (:func:`use_constructor`): numba's own Python-side constructor is compiled
+afresh in every process without a disk cache (measured: ~3.3 s of a hardware run's start-up for
+the seven bundles), the cached one loads in milliseconds.
 """
 
 from __future__ import annotations
@@ -30,3 +35,10 @@ def define_struct(name: str, fields: list[str], module: str):
     proxy.__module__ = module
     structref.define_proxy(proxy, struct_type, fields)
     return struct_type, proxy
+
+
+def use_constructor(proxy, constructor) -> None:
+    """Build ``proxy`` instances from Python with ``constructor``: an ``njit(cache=True)``
+    function at module level beside the bundle's definition whose body is
+    ``return <Proxy>(*fields)`` (in compiled code that is numba's constructor of the bundle)."""
+    proxy.__new__ = staticmethod(lambda cls, *fields: constructor(*fields))

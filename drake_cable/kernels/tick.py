@@ -26,7 +26,7 @@ from drake_cable.kernels.kinematics import (
     segment_points_into,
 )
 from drake_cable.kernels.rotations import rotation_to_rpy
-from drake_cable.kernels.structs import define_struct
+from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: A robot's tables for the tick: the joint tree (``KinematicTree.kernel_arguments``, revolute,
 #: ancestor_or_self), the cable routing (``CableTables``), the direct actuation matrix A (n, p),
@@ -56,6 +56,15 @@ TICK_STATIC_FIELDS = [
     "v_index",
 ]
 TickStaticType, TickStatic = define_struct("TickStatic", TICK_STATIC_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_tick_static(*fields):
+    """A TickStatic from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return TickStatic(*fields)
+
+
+use_constructor(TickStatic, _new_tick_static)
 
 #: The tick's outputs (the arrays of a :class:`~drake_cable.model.tick_terms.TickTerms`) and
 #: scratch: joint rotations R and positions p, group poses X, segment unit vectors u and
@@ -88,6 +97,15 @@ TICK_BUFFER_FIELDS = [
     "angles",
 ]
 TickBuffersType, TickBuffers = define_struct("TickBuffers", TICK_BUFFER_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_tick_buffers(*fields):
+    """A TickBuffers from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return TickBuffers(*fields)
+
+
+use_constructor(TickBuffers, _new_tick_buffers)
 
 
 @njit(cache=True)

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 from drake_cable.kernels.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
-from drake_cable.kernels.structs import define_struct
+from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: ``mode`` of :func:`tracking_error_into`: no orientation rows, a full pose, a subset of angles.
 PLAIN, POSE, SUBSET = 0, 1, 2
@@ -33,6 +33,15 @@ TRACKING_FIELDS = [
     "delta2",
 ]
 TrackingDataType, TrackingData = define_struct("TrackingData", TRACKING_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_tracking_data(*fields):
+    """A TrackingData from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return TrackingData(*fields)
+
+
+use_constructor(TrackingData, _new_tracking_data)
 
 
 def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T, damping=0.0) -> TrackingData:
