@@ -72,6 +72,20 @@ def _cmd_bench(args) -> int:
             )
         )
         return 0
+    if args.what == "ilc" and args.baseline:
+        rollouts = args.repeats or 8
+        rows = bench.bench_ilc_against(
+            Path(args.baseline), "spiderarm_rose_ilc", rollouts=rollouts, passes=3, duration=args.duration
+        )
+        print(
+            bench.format_table(
+                rows,
+                f"ILC rollouts of spiderarm_rose_ilc per worker (serial), this code against {args.baseline}: "
+                f"the same {rollouts} thetas, 3 alternated passes each",
+                "",
+            )
+        )
+        return 0
     if args.what == "ilc":
         rollouts = args.repeats or 8
         rows = bench.bench_ilc(

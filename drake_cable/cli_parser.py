@@ -133,6 +133,10 @@ def build_parser(
     p.add_argument(
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )
+    p.add_argument(
+        "--baseline",
+        help="ilc: a checkout of another version (e.g. commit 74e712c) with its own .venv, timed side by side",
+    )
     p.set_defaults(func=commands["bench"])
 
     p = sub.add_parser(

@@ -4,7 +4,8 @@ ratios the performance goals are stated in, each measured within one run of one 
 * :mod:`~drake_cable.bench.model` — one tick's model terms, the cable force system, a plant step;
 * :mod:`~drake_cable.bench.controller` — the tick against its floor (one daqp solve plus one
   Drake update of M, C, G) and a run against the bare plant (:mod:`~drake_cable.bench.plant`);
-* :mod:`~drake_cable.bench.ilc` — ILC rollouts per second of the executors;
+* :mod:`~drake_cable.bench.ilc` — ILC rollouts per second of the executors, and per worker against
+  another version of the code side by side (``--baseline``);
 * :mod:`~drake_cable.bench.executors` — rollouts/s against workers for the serial, process and Dask
   executors, with the per-rollout overhead of each;
 * :mod:`~drake_cable.bench.plant` — the bare plant, replaying a run's generalized forces;
@@ -16,7 +17,7 @@ Timings are wall-clock on a possibly shared machine (:mod:`~drake_cable.bench.ti
 from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller, summarize_controller
 from drake_cable.bench.executors import bench_executors
 from drake_cable.bench.hardware import bench_hardware
-from drake_cable.bench.ilc import bench_ilc
+from drake_cable.bench.ilc import bench_ilc, bench_ilc_against
 from drake_cable.bench.model import ROBOTS, bench_model
 from drake_cable.bench.timing import format_table, loop_speed_figure, stats_us, time_calls
 
@@ -27,6 +28,7 @@ __all__ = [
     "bench_executors",
     "bench_hardware",
     "bench_ilc",
+    "bench_ilc_against",
     "bench_model",
     "format_table",
     "loop_speed_figure",
