@@ -5,6 +5,7 @@ import sys
 import pytest
 
 from drake_cable.bench.ilc import bench_ilc_against
+from drake_cable.bench.timing import format_table
 from drake_cable.errors import InputError
 
 
@@ -19,6 +20,7 @@ def test_against_a_baseline_checkout_the_same_rollouts_give_the_same_P(tmp_path)
     assert [r["version"] for r in rows] == ["this code", f"baseline {tmp_path}"]
     assert all(r["same_P"] == "yes" and r["rollouts"] == "1 x 2" for r in rows)
     assert float(rows[0]["speed_up"].split("x")[0]) > 0 and rows[1]["speed_up"] == "1 (baseline)"
+    assert "baseline" in format_table(rows, "bench ilc --baseline", "")  # as the CLI prints it
 
 
 def test_a_baseline_without_its_venv_is_named(tmp_path):

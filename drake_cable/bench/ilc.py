@@ -59,7 +59,8 @@ def bench_ilc(
 
 #: Run by each version's interpreter (``python -c``), so it uses only names both versions have
 #: (74e712c and today): the scenario by name, the first pattern-search poll points as θs, the
-#: serial executor after one warm-up rollout. Prints one JSON line.
+#: serial executor after one warm-up rollout. Prints one JSON line: the wall time and each
+#: rollout's performance parts P_E, P_C, P_D (P is their weighted sum, eq. of the ILC cost).
 _VERSION_SCRIPT = r"""
 import json, sys, time
 from drake_cable.learning.executors import SerialExecutor
@@ -81,8 +82,9 @@ ex.map(thetas[:1])
 t0 = time.perf_counter()
 records = ex.map(thetas)
 wall = time.perf_counter() - t0
-P = [r["P"] if isinstance(r, dict) else r.P for r in records]
-print(json.dumps({"wall_s": wall, "rollouts": len(records), "P": [repr(float(p)) for p in P]}))
+parts = [r["parts"] if isinstance(r, dict) else r.parts for r in records]
+P = [[repr(float(p[k])) for k in ("E", "C", "D")] for p in parts]
+print(json.dumps({"wall_s": wall, "rollouts": len(records), "P": P}))
 """
 
 
@@ -133,7 +135,7 @@ def bench_ilc_against(
     each version alternated (new, old, new, old, …) so that the machine's load falls on both;
     diagram building and start-up excluded. Rows: one per version (median and range of s per
     rollout over the passes), the speed-up (old ÷ new, median of the per-pass ratios) and whether
-    every rollout's P agreed (bit for bit: the paper's arithmetic is unchanged)."""
+    every rollout's performance parts P_E, P_C, P_D agreed bit for bit (``same_P``)."""
     if rollouts < 1 or passes < 1:
         raise ValueError("bench ilc: rollouts and passes must be at least 1")
     here = Path(__file__).resolve().parents[2]
@@ -153,8 +155,8 @@ def bench_ilc_against(
     for label, values in per_rollout.items():
         rows.append(
             {
+                "robot": scenario_name if duration is None else f"{scenario_name} ({duration:g} s)",
                 "version": label,
-                "scenario": scenario_name if duration is None else f"{scenario_name} ({duration:g} s)",
                 "rollouts": f"{passes} x {rollouts}",
                 "s_per_rollout": f"{statistics.median(values):.3f} ({min(values):.3f}-{max(values):.3f})",
                 "speed_up": f"{statistics.median(ratios):.2f}x ({ratios[0]:.2f}-{ratios[-1]:.2f})"
