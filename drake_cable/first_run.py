@@ -162,13 +162,12 @@ def plan_trajectory(
             f"the point cannot move along {''.join(_AXES[a] for a in lost)} at q_initial (a singular "
             "start pose): the trajectory leaves that axis alone"
         )
-    if workspace.held <= 1 and not size > 0.0:
+    if not movable or not size > 0.0:
         notes.append(
             "no pose tried other than the start is held by tensions within bounds: it holds its start"
+            if workspace.held <= 1 and not size > 0.0
+            else "the point cannot move at all at q_initial: it holds its start"
         )
-        return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
-    if not movable or not size > 0.0:
-        notes.append("the point cannot move at all at q_initial: it holds its start")
         return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
     to_centre = workspace.centre - x0
     candidates = _candidates(shape, movable, extent, to_centre, size, duration)
