@@ -150,7 +150,7 @@ def bench_ilc_against(
     new, old = runs.values()
     per_rollout = {label: [r["wall_s"] / r["rollouts"] for r in rs] for label, rs in runs.items()}
     ratios = sorted(o["wall_s"] / n["wall_s"] for n, o in zip(new, old))
-    same_P = all(n["P"] == o["P"] for n, o in zip(new, old)) and all(r["P"] == new[0]["P"] for r in new + old)
+    same_P = all(r["P"] == new[0]["P"] for r in new + old)  # every pass of both versions alike
     rows = []
     for label, values in per_rollout.items():
         rows.append(
