@@ -118,6 +118,20 @@ def _cmd_bench(args) -> int:
             )
         )
         return 0
+    if args.what == "growth":
+        repeats, duration = args.repeats or 3, args.duration or 2.0
+        loop_before = bench.loop_speed_figure()
+        sweeps = bench.QUICK_SWEEPS if args.quick else None
+        rows = bench.bench_growth(repeats=repeats, duration=duration, sweeps=sweeps, avoidance=args.avoidance)
+        terms = "manipulability, null-space" + (
+            ", joint limits, link-link interference" if args.avoidance else ""
+        )
+        title = (
+            f"tick p50 minus QP-solve p50 (d) on generated chains, {duration:g} s helix, {repeats} run(s) each "
+            f"(terms: {terms}); loop-speed figure {loop_before:.2f} s before, {bench.loop_speed_figure():.2f} s after"
+        )
+        print(bench.format_growth(bench.summarize_growth(rows), title))
+        return 0
     if args.what == "controller":
         repeats = args.repeats or 3
         loop_before = bench.loop_speed_figure()

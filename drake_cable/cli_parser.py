@@ -114,15 +114,17 @@ def build_parser(
     p.set_defaults(func=commands["study"])
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model", "controller", "ilc", "executors", "hardware"])
+    p.add_argument("what", choices=["model", "controller", "ilc", "executors", "hardware", "growth"])
     p.add_argument(
         "--repeats",
         type=positive_count,
-        help="calls (model, default 2000), runs (controller: default 3, hardware: default 1) or rollouts "
+        help="calls (model, default 2000), runs (controller, growth: default 3, hardware: default 1) or rollouts "
         "(ilc, executors: default 8)",
     )
     p.add_argument(
-        "--duration", type=positive_number, help="controller, ilc, executors, hardware: shorten the runs [s]"
+        "--duration",
+        type=positive_number,
+        help="controller, ilc, executors, hardware: shorten the runs; growth: each run's length (default 2) [s]",
     )
     p.add_argument(
         "--scenario", help="executors: a scenario with an ilc section (default spiderarm_rose_ilc)"
@@ -132,6 +134,12 @@ def build_parser(
     )
     p.add_argument(
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
+    )
+    p.add_argument("--quick", action="store_true", help="growth: two sizes per sweep (a smoke run)")
+    p.add_argument(
+        "--avoidance",
+        action="store_true",
+        help="growth: the joint-limit and link-link interference terms on as well",
     )
     p.add_argument(
         "--baseline",

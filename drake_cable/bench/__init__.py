@@ -8,6 +8,8 @@ ratios the performance goals are stated in, each measured within one run of one 
   another version of the code side by side (``--baseline``);
 * :mod:`~drake_cable.bench.executors` — rollouts/s against workers for the serial, process and Dask
   executors, with the per-rollout overhead of each;
+* :mod:`~drake_cable.bench.growth` — the tick minus its QP solve against n and m on synthetic
+  chains (:mod:`~drake_cable.bench.growth_robots`), with fits;
 * :mod:`~drake_cable.bench.plant` — the bare plant, replaying a run's generalized forces;
 * :mod:`~drake_cable.bench.hardware` — the real-time hardware loop against the emulated arm.
 
@@ -16,6 +18,7 @@ Timings are wall-clock on a possibly shared machine (:mod:`~drake_cable.bench.ti
 
 from drake_cable.bench.controller import CONTROLLER_SCENARIOS, bench_controller, summarize_controller
 from drake_cable.bench.executors import bench_executors
+from drake_cable.bench.growth import QUICK_SWEEPS, bench_growth, format_growth, summarize_growth
 from drake_cable.bench.hardware import bench_hardware
 from drake_cable.bench.ilc import bench_ilc, bench_ilc_against
 from drake_cable.bench.model import ROBOTS, bench_model
@@ -23,16 +26,20 @@ from drake_cable.bench.timing import format_table, loop_speed_figure, stats_us, 
 
 __all__ = [
     "CONTROLLER_SCENARIOS",
+    "QUICK_SWEEPS",
     "ROBOTS",
     "bench_controller",
     "bench_executors",
+    "bench_growth",
     "bench_hardware",
     "bench_ilc",
     "bench_ilc_against",
     "bench_model",
+    "format_growth",
     "format_table",
     "loop_speed_figure",
     "stats_us",
     "summarize_controller",
+    "summarize_growth",
     "time_calls",
 ]
