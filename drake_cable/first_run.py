@@ -11,14 +11,22 @@ side over the point's operational axes. It moves only along the axes
 the point can move along at the start pose (:func:`~drake_cable.model.workspace.movable_axes`: a
 straight arm cannot move along itself). ``helix``: a spherical helix of 2 turns, radius s/2,
 height s, about one movable axis, in the plane of the other two; ``circle``: one turn of radius
-s/2 in the plane of two movable axes. Candidates are tried in order (helices about the axes of
-the smallest workspace extent first, rising towards the box's centre first; then circles in the
-planes of the largest extents, their centre on the box's side first; a helix needs three
-movable axes): the first whose quasi-static dry run (:func:`static_dry_run`) reaches and holds
-every sample with tensions within bounds, the fastest mode growing under the held tensions
-along it staying at ωT_s ≤ ``FAST_MODE`` (:func:`path_growth_rate`), is taken; if every held
-path has a faster mode, the one whose fastest is slowest; if none is held, the first, with a note. An
-orientation-only space turns by 5 % of π about world z; the orientation rows of a pose are held.
+s/2 in the plane of two movable axes. Candidates (:mod:`drake_cable.first_paths`) are tried in
+order: helices about the axes of the smallest workspace extent first, rising towards the box's
+centre first; then circles in the planes of the largest extents, their centre on the box's side
+first (a helix needs three movable axes); then, in planes given by vectors, the helix rising
+along the direction to the box's centre and circles whose centre lies that way. The first whose
+quasi-static dry run (:func:`~drake_cable.first_paths.static_dry_run`: the start's posture
+kept) reaches and holds every sample with tensions within bounds, the fastest mode growing under
+the held tensions along it staying at ωT_s ≤ ``FAST_MODE``
+(:func:`~drake_cable.first_paths.path_growth_rate`), is taken; if every held path has a faster
+mode, the one whose fastest is slowest. If none is held with the start's posture but tensions
+hold the start, the self-motion is planned instead (:mod:`drake_cable.held_path`: at each
+sample, the pose with the largest static tension margin within 0.1 rad of the previous): the
+first candidate (the inward ones first) with a held joint path is taken, and the controller's
+null-space posture follows that path (``null_space.posture_path``). If none, the first, with a
+note. An orientation-only space turns by 5 % of π about world z; the orientation rows of a pose
+are held.
 
 **The controller** (:func:`generic_controller`): bmarm_star's settings (100 Hz, K_p = 200,
 K_d = 28, α = 10⁻⁶, β = 0, manipulability on where the robot has cable-driven coordinates) plus
@@ -41,10 +49,17 @@ import numpy as np
 import yaml
 
 from drake_cable.closed_loop import build_closed_loop
-from drake_cable.config.trajectory import MAX_DURATION, TrajectoryConfig
-from drake_cable.control.null_space import null_space_projector
-from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
+from drake_cable.config.trajectory import MAX_DURATION
 from drake_cable.errors import DrakeCableError
+from drake_cable.first_paths import (
+    AXES,
+    DRY_RUN_DAMPING,
+    FAST_MODE,
+    TRACKING_GOAL,
+    candidates,
+    choose_path,
+    round6,
+)
 from drake_cable.model.model_library import bundled_models
 from drake_cable.model.robot import CableRobot, load_robot
 from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
@@ -52,7 +67,6 @@ from drake_cable.model.workspace import Workspace, estimate_workspace, movable_a
 from drake_cable.outputs import SCENARIO_FILE, prepare_run_folder, write_run
 from drake_cable.run_loop import RunResult, simulate
 from drake_cable.scenario import parse_scenario
-from drake_cable.trajectories import make_trajectory
 
 __all__ = [
     "GENERIC_CONTROLLER",
@@ -72,8 +86,6 @@ __all__ = [
 TRAJECTORIES = ("helix", "circle")
 #: The trajectory's size as a share of the workspace's largest side.
 WORKSPACE_SHARE = 0.05
-#: The run fails when the tracking error exceeds this share of the trajectory's size.
-TRACKING_GOAL = 0.10
 #: The generic untuned settings of the controller section (bmarm_star's + the damping term).
 GENERIC_CONTROLLER = {
     "rate_hz": 100,
@@ -81,14 +93,8 @@ GENERIC_CONTROLLER = {
     "kd": [28],
     "manipulability": {"enabled": True, "k1": 1.0},
     "null_space": {"weight": 10.0, "stiffness": 0.2, "damping": 1.0},
-    "pseudoinverse_damping": 0.01,
+    "pseudoinverse_damping": DRY_RUN_DAMPING,
 }
-_AXES = "xyz"
-#: ωT_s above which a mode growing under the held actuation is "fast": the trajectory prefers
-#: paths that keep every mode below it, and where the start pose has a fast mode the null-space
-#: term corrects its gains for the modes (``null_space.held_modes``; it costs 2n evaluations of
-#: M, B, G and a small QP per tick, so only there).
-FAST_MODE = 1.0
 
 
 @dataclass
@@ -99,6 +105,8 @@ class TrajectoryPlan:
         section: the ``trajectory`` mapping of the scenario file.
         size: s [m] (for an orientation-only space: the amplitude [rad]). workspace: the estimate.
         axes: the world axes the point moves along. notes: the choices, for the file's header.
+        posture_path: rows [t, q] of a planned held path for the null-space posture
+            (``controller.null_space.posture_path``), where the start's posture cannot be kept.
     """
 
     section: dict
@@ -106,6 +114,7 @@ class TrajectoryPlan:
     workspace: Workspace
     axes: list[str]
     notes: list[str]
+    posture_path: list[list[float]] | None = None
 
 
 def generic_controller(robot: CableRobot, rate_hz: float = 100.0) -> dict:
@@ -118,15 +127,6 @@ def generic_controller(robot: CableRobot, rate_hz: float = 100.0) -> dict:
     if a0 is not None and passive_growth_rate(robot, robot.q_initial, a0) / rate_hz > FAST_MODE:
         section["null_space"]["held_modes"] = True
     return section
-
-
-def _round(x: float) -> float:
-    """Six significant digits: what the scenario file says (and the run then uses)."""
-    return float(f"{x:.6g}")
-
-
-def _plane(u: int, w: int) -> str:
-    return _AXES[u] + _AXES[w]
 
 
 def plan_trajectory(
@@ -148,18 +148,18 @@ def plan_trajectory(
         return TrajectoryPlan(section, amplitude, workspace, [], notes)
     own = [int(a) for a in space.point_rows[0]]
     movable = [a for a in movable_axes(robot, q0) if a in own]
-    size = _round(WORKSPACE_SHARE * float(np.max(extent[own])))
+    size = round6(WORKSPACE_SHARE * float(np.max(extent[own])))
     notes = [
         f"workspace (static, wrench-feasible: the box of the operational point over the poses that "
         f"tensions within bounds hold at rest, {workspace.held} of {workspace.tried} tried: q_initial, "
         f"{workspace.samples} seeded poses within the joint limits and points on the segments to them): "
         f"x {extent[0]:.4g} m, y {extent[1]:.4g} m, z {extent[2]:.4g} m",
-        f"size s = 5 % of the largest side over the axes {''.join(_AXES[a] for a in own)}: {size:.4g} m",
+        f"size s = 5 % of the largest side over the axes {''.join(AXES[a] for a in own)}: {size:.4g} m",
     ]
     lost = [a for a in own if a not in movable]
     if lost:
         notes.append(
-            f"the point cannot move along {''.join(_AXES[a] for a in lost)} at q_initial (a singular "
+            f"the point cannot move along {''.join(AXES[a] for a in lost)} at q_initial (a singular "
             "start pose): the trajectory leaves that axis alone"
         )
     if not movable or not size > 0.0:
@@ -170,144 +170,12 @@ def plan_trajectory(
         )
         return TrajectoryPlan({"shape": "hold", "duration": duration}, 0.0, workspace, [], notes)
     to_centre = workspace.centre - x0
-    candidates = _candidates(shape, movable, extent, to_centre, size, duration)
-    chosen, note = _statically_feasible(robot, candidates, size, rate_hz)
+    axis_aligned, inward = candidates(shape, movable, extent, to_centre, size, duration)
+    chosen, note, posture_path = choose_path(robot, axis_aligned, inward, size, rate_hz)
     section, description = chosen
     notes.append(description)
     notes.append(note)
-    return TrajectoryPlan(section, size, workspace, [_AXES[a] for a in movable], notes)
-
-
-def _helix(k: int, sign: float, movable, size: float, duration: float):
-    """A helix rising along ``sign``·axis k, in the plane of the other two movable axes."""
-    u, w = sorted(a for a in movable if a != k)
-    if np.cross(np.eye(3)[u], np.eye(3)[w])[k] * sign < 0.0:
-        u, w = w, u
-    section = {
-        "shape": "spherical_helix",
-        "duration": duration,
-        "radius": _round(size / 2.0),
-        "height": size,
-        "turns": 2,
-        "plane": _plane(u, w),
-    }
-    return section, f"helix: 2 turns, radius s/2, height s along {'+' if sign > 0 else '-'}{_AXES[k]}"
-
-
-def _circle(u: int, w: int, size: float, duration: float):
-    """A circle through x0 with its centre at x0 − (s/2) u."""
-    section = {"shape": "circle", "duration": duration, "radius": _round(size / 2.0), "plane": _plane(u, w)}
-    return (
-        section,
-        f"circle: one turn of radius s/2 in the {_plane(u, w)} plane, centre at x0 - s/2 {_AXES[u]}",
-    )
-
-
-def _candidates(shape: str, movable, extent, to_centre, size: float, duration: float) -> list:
-    """The trajectories to consider, preferred first: helices about the movable axes of the
-    smallest extent first, rising towards the workspace's centre first; then circles in the
-    planes of the largest extents, on the centre's side first."""
-    out = []
-    if shape == "helix" and len(movable) >= 3:
-        for k in sorted(movable, key=lambda a: (extent[a], a)):
-            toward = 1.0 if to_centre[k] >= 0.0 else -1.0
-            out += [_helix(k, toward, movable, size, duration), _helix(k, -toward, movable, size, duration)]
-    others = [a for a in range(3) if a not in movable]
-    pairs = [(a, b) for i, a in enumerate(movable) for b in movable[i + 1 :]]
-    if not pairs:  # one movable axis: the circle's other axis is one the point does not track
-        pairs = [(movable[0], others[0])]
-    pairs.sort(key=lambda p: (-(extent[p[0]] + extent[p[1]]), p))
-    for a, b in pairs:
-        for u, w in sorted(((a, b), (b, a)), key=lambda uw: to_centre[uw[0]]):  # centre on the −u side first
-            out.append(_circle(u, w, size, duration))
-    return out
-
-
-def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int = 40) -> float | None:
-    """The first time at which following ``section``'s trajectory quasi-statically from
-    q_initial (differential inverse kinematics with the generic settings' damped pseudo-inverse,
-    the self-motion held at q_initial) misses the path by more than a quarter of the tracking
-    goal (out of reach) or reaches a pose that no tensions within their bounds hold at rest;
-    None when every sample is reached and can be held."""
-    return dry_run_path(robot, section, size, samples)[0]
-
-
-def dry_run_path(robot: CableRobot, section: dict, size: float, samples: int = 40):
-    """:func:`static_dry_run`'s stop time and the held samples along the way: a list of
-    (q, a), a the minimum-norm static actuation at q."""
-    config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
-    q0 = robot.q_initial
-    trajectory = make_trajectory(config, robot, q0)
-    space = robot.operational_space
-    orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
-    if not space.has_orientation:
-        orientation = False
-    damping = GENERIC_CONTROLLER["pseudoinverse_damping"]
-    w_inv = np.ones(robot.n)
-    q = q0.copy()
-    held = []
-    for t in np.linspace(0.0, trajectory.duration, samples + 1)[1:]:
-        x_d = trajectory.evaluate(t)[0]
-        for _ in range(4):  # Newton steps onto x_d, the self-motion pulled back to q_initial
-            x, R = robot.operational_frame(q)
-            J = robot.operational_jacobian(q)
-            e = tracking_error(x, R, x_d, orientation)
-            step = weighted_pseudoinverse(J, w_inv, damping) @ e
-            q = q + step + null_space_projector(J, w_inv, damping) @ (q0 - q)
-        x, R = robot.operational_frame(q)
-        miss = tracking_error(x, R, x_d, orientation)[space.position_rows]
-        a = minimum_norm_actuation(robot, q)
-        if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or a is None:
-            return float(t), held
-        held.append((q.copy(), a))
-    return None, held
-
-
-def path_growth_rate(robot: CableRobot, held) -> float:
-    """The fastest held-actuation growth rate ω [1/s] over a dry run's held samples
-    (:func:`~drake_cable.model.statics.passive_growth_rate` at each (q, a))."""
-    return max((passive_growth_rate(robot, q, a) for q, a in held), default=0.0)
-
-
-def _statically_feasible(robot: CableRobot, candidates: list, size: float, rate_hz: float = 100.0):
-    """The candidate to run, and a note saying why: the first reached and held statically along
-    its whole path whose held modes stay slow enough for a per-tick correction (ωT_s ≤
-    ``FAST_MODE``, :func:`path_growth_rate`); if every such path has a faster mode, the one
-    whose fastest mode is slowest; if none is held, the first."""
-    first = None
-    fast = []
-    for i, (section, description) in enumerate(candidates):
-        stop, held = dry_run_path(robot, section, size)
-        if stop is not None:
-            first = stop if first is None else first
-            continue
-        omega = path_growth_rate(robot, held)
-        if omega / rate_hz > FAST_MODE:
-            fast.append((omega, i))
-            continue
-        skipped = i - len(fast)
-        tried = f" (the {skipped} before it leave the reachable or static workspace)" if skipped else ""
-        note = f"chosen: the first candidate reached and held statically along its whole path{tried}"
-        if fast:
-            note += (
-                f"; {len(fast)} before it are held too but a mode grows faster than "
-                f"ωT_s = {FAST_MODE:g} per tick at {rate_hz:g} Hz on their paths"
-            )
-        if section["shape"] != candidates[0][0]["shape"]:
-            note += "; no helix is, so a circle instead"
-        return (section, description), note
-    if fast:
-        omega, i = min(fast)
-        note = (
-            f"chosen: of the {len(fast)} candidates reached and held statically along their whole path, "
-            f"each has a mode growing faster than ωT_s = {FAST_MODE:g} per tick at {rate_hz:g} Hz "
-            f"under its held tensions somewhere on it; this one's fastest is the slowest (ω = {omega:.3g}/s)"
-        )
-        return candidates[i], note
-    return candidates[0], (
-        f"no candidate is reached and held statically along its path (the preferred one leaves at t = {first:.2f} s): "
-        "expect the run to fail"
-    )
+    return TrajectoryPlan(section, size, workspace, [AXES[a] for a in movable], notes, posture_path)
 
 
 def _robot_field(model: str) -> str:
@@ -351,13 +219,16 @@ def first_scenario(model: str, shape: str = "helix", duration: float = 10.0, rat
     if warning:
         plan.notes.append(warning)
     limit = TRACKING_GOAL * plan.size if plan.size > 0.0 and robot.operational_space.spec.points else 0.5
+    controller = generic_controller(robot, rate_hz)
+    if plan.posture_path is not None:
+        controller["null_space"]["posture_path"] = plan.posture_path
     scenario = {
         "name": f"try_{robot.name}",
         "robot": _robot_field(model),
         "trajectory": plan.section,
-        "controller": generic_controller(robot, rate_hz),
+        "controller": controller,
         "theta": {"alpha": 1.0e-6, "beta": 0.0},
-        "simulation": {"max_tracking_error": _round(limit)},
+        "simulation": {"max_tracking_error": round6(limit)},
     }
     header = [
         f"# A first run of {robot.name}, written by `drake-cable try` (edit freely, then",

@@ -24,7 +24,9 @@ LAYERS = [
         "systems",
         "emulator",
         "visualization",
-    ],  # analysis, pictures; LeafSystems; the emulated arm
+        "held_path",
+    ],  # analysis, pictures; LeafSystems; the emulated arm; a held joint path
+    ["first_paths"],  # the candidate trajectories of a first run
     ["station", "realtime_session"],  # one station; what a hardware run adds
     ["closed_loop"],  # the loop around either station
     ["run_loop"],  # one run loop

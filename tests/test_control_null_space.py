@@ -241,3 +241,58 @@ def test_held_modes_in_a_term_are_computed_at_each_ticks_pose(robots):
     np.testing.assert_array_equal(
         plain.evaluate(terms).target, posture_acceleration(q, v, robot.q_initial, 1.0, 0.2, 0.01)
     )
+
+
+def test_posture_path_settings_are_checked():
+    good = NullSpaceSettings(weight=1.0, posture_path=[[0.0, 0, 0], [1.0, 0.1, 0.2]])
+    assert good.problems() == []
+    cases = {
+        "times must increase strictly": [[0.0, 0, 0], [0.0, 0.1, 0.2]],
+        "row 1: expected [t, q_1, ..., q_n] like row 0 (3 values), got 2": [[0.0, 0, 0], [1.0, 0.1]],
+        "must be a non-empty list": [],
+        "row 0: entry 1": [[0.0, float("nan"), 0]],
+    }
+    for reason, rows in cases.items():
+        problems = NullSpaceSettings(weight=1.0, posture_path=rows).problems()
+        assert [name for name, _ in problems] == ["posture_path"], rows
+        assert reason in problems[0][1]
+    both = NullSpaceSettings(weight=1.0, posture=[0, 0], posture_path=[[0.0, 0, 0]]).problems()
+    assert both == [("posture_path", "give posture or posture_path, not both")]
+
+
+def test_a_posture_path_is_followed_linearly_with_its_rate(robots):
+    robot = robots["bmarm"]
+    rows = [[0.0, 0, 0, 0, 0], [1.0, 0.1, 0, 0, -0.2], [3.0, 0.1, 0.4, 0, -0.2]]
+    term = NullSpaceDamping(robot, NullSpaceSettings(weight=1.0, posture_path=rows), 0.01, np.ones(4), None)
+    np.testing.assert_array_equal(term.posture, [0, 0, 0, 0])  # the first row: the held-mode pose
+    for t, q_P, v_P in [
+        (-1.0, [0, 0, 0, 0], [0, 0, 0, 0]),
+        (0.5, [0.05, 0, 0, -0.1], [0.1, 0, 0, -0.2]),
+        (2.0, [0.1, 0.2, 0, -0.2], [0, 0.2, 0, 0]),
+        (9.0, [0.1, 0.4, 0, -0.2], [0, 0, 0, 0]),
+    ]:
+        got_q, got_v = term.posture_at(t)
+        np.testing.assert_allclose(got_q, q_P, atol=1e-15)
+        np.testing.assert_allclose(got_v, v_P, atol=1e-15)
+    q, v = robot.q_initial + 0.03, np.full(4, 0.2)
+    terms = robot.tick_terms(q, v)
+    got = term.evaluate(terms, 0.5).target
+    expected = posture_acceleration(q, v - np.array([0.1, 0, 0, -0.2]), [0.05, 0, 0, -0.1], 1.0, 0.0, 0.01)
+    np.testing.assert_allclose(got, expected, rtol=1e-14)
+    with pytest.raises(ValueError, match=r"null_space.posture_path: expected rows \[t, q_1, ..., q_4\]"):
+        NullSpaceDamping(
+            robot, NullSpaceSettings(weight=1.0, posture_path=[[0.0, 1.0]]), 0.01, np.ones(4), None
+        )
+
+
+def test_a_constant_posture_path_is_the_fixed_posture_bit_for_bit(robots):
+    robot = robots["bmarm"]
+    q0 = robot.q_initial
+    rows = [[0.0, *q0], [5.0, *q0]]
+    fixed = _bmarm_law(robots, 10.0, stiffness=0.2)
+    moving = _bmarm_law(robots, 10.0, stiffness=0.2, posture_path=rows)
+    q, v = q0 + 0.02, np.full(robot.n, 0.1)
+    ref = np.concatenate([robot.operational_coordinates(q) + 0.002, np.zeros(6)])
+    theta = theta_vector(np.zeros(robot.n), 1e-6, 0.0)
+    a, b = fixed.step(q, v, ref, theta), moving.step(q, v, ref, theta, 2.5)
+    assert a.status == OK and np.array_equal(a.a, b.a) and np.array_equal(a.qdd, b.qdd)

@@ -11,12 +11,12 @@ import yaml
 import drake_cable as dc
 from drake_cable.cli import main
 from drake_cable.errors import DrakeCableError
+from drake_cable.first_paths import static_dry_run
 from drake_cable.first_run import (
     GENERIC_CONTROLLER,
     WORKSPACE_SHARE,
     generic_controller,
     plan_trajectory,
-    static_dry_run,
     write_first_scenario,
 )
 from drake_cable.model.loader import parse_spec
@@ -200,3 +200,29 @@ def test_held_modes_and_the_slowest_path_where_a_mode_is_fast_per_tick():
     assert "faster than" not in quick.notes[-1]
     slow = plan_trajectory(robot, "helix", 10.0, 0.5)  # at 0.5 Hz every held path is fast
     assert "this one's fastest is the slowest" in slow.notes[-1]
+
+
+@pytest.mark.slow
+def test_a_start_whose_posture_cannot_be_kept_gets_a_planned_held_path(tmp_path):
+    """CASPR's test_MCDM (9 joints, 20 cables): every trajectory keeping the start's posture
+    leaves what the cables hold (or the reach of the nearly straight chain); `try` then plans
+    the self-motion, and the run follows it within the goal."""
+    from drake_cable.model.caspr.folder_import import import_caspr_folder
+    from tests.caspr_fixtures import caspr_reference
+
+    model = tmp_path / "mcdm.yaml"
+    import_caspr_folder(caspr_reference() / "library" / "test_models" / "MCDM", model)
+    robot = dc.load_robot(str(model))
+    plan = plan_trajectory(robot, "helix", 10.0)
+    assert plan.posture_path is not None and plan.section["shape"] == "spherical_helix"
+    assert "plane_vectors" in plan.section  # the helix rising towards the workspace's centre
+    assert static_dry_run(robot, plan.section, plan.size) is not None  # not held with the start's posture
+    assert any("planned joint path" in note for note in plan.notes)
+    rows = np.array(plan.posture_path)
+    assert rows.shape == (41, robot.n + 1) and np.allclose(rows[0, 1:], robot.q_initial)
+    out = tmp_path / "try"
+    assert main(["try", str(model), "--out", str(out), "--no-progress", "--no-animation"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] and summary["max_tracking_error"] <= summary["first_run"]["tracking_goal"]
+    written = yaml.safe_load((out / "scenario.yaml").read_text())
+    assert np.array_equal(np.array(written["controller"]["null_space"]["posture_path"]), rows)

@@ -51,6 +51,22 @@ def test_table_iii_scenarios_are_shipped():
             "controller.avoidance_form: unknown avoidance form",
         ),
         ("robot: bmarm\ncontroller: {rate_hz: fast}\n", "controller.rate_hz: expected a number, got 'fast'"),
+        (
+            "robot: bmarm\ntrajectory: {shape: circle, plane_vectors: [[1, 0, 0], [2, 0, 0]]}\n",
+            "trajectory.plane_vectors: must be two non-zero, non-parallel vectors",
+        ),
+        (
+            "robot: bmarm\ntrajectory: {shape: circle, plane_vectors: [[1, 0], [0, 1]]}\n",
+            "trajectory.plane_vectors: must be two distinct letters",
+        ),
+        (
+            "robot: bmarm\ntrajectory: {shape: circle, plane: xz, plane_vectors: [[1, 0, 0], [0, 1, 0]]}\n",
+            "trajectory.plane_vectors: give plane or plane_vectors, not both",
+        ),
+        (
+            "robot: bmarm\ncontroller: {null_space: {weight: 1, posture_path: [[0, 0, 0, 0, 0], [0, 1, 1, 1, 1]]}}\n",
+            "controller.null_space.posture_path: row 1: times must increase strictly",
+        ),
     ],
 )
 def test_bad_scenarios(text, message):

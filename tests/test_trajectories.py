@@ -35,6 +35,7 @@ TRAJECTORIES = {
     "rose_odd": lambda: PathTrajectory(Rose(amplitude=0.2, petals=3, plane="zx"), START, 6.0),
     "cylinder_sine_wave": lambda: PathTrajectory(CylinderSineWave(), START, 10.0),
     "spherical_helix": lambda: PathTrajectory(SphericalHelix(plane="yz"), START, 10.0),
+    "helix_tilted": lambda: PathTrajectory(SphericalHelix(plane=[[1, 0, -0.2], [0.3, 1, 0]]), START, 10.0),
     "toroidal": lambda: PathTrajectory(Toroidal(), START, 12.0),
     "star": lambda: star_trajectory(START),
     "rectangle": lambda: rectangular_trajectory(START, 0.1, 0.05, 3.0, plane="yx"),
@@ -105,6 +106,39 @@ def test_starts_at_start_at_rest_and_ends_at_rest(name):
         assert np.abs(xd).max() < 1e-4 and np.abs(xdd).max() < 1e-1
     if name in CLOSED:
         np.testing.assert_allclose(x_end, START, atol=1e-12)
+
+
+def test_a_plane_given_by_two_vectors_is_made_orthonormal():
+    u, w, n = parse_plane([[2.0, 0.0, 0.0], [1.0, 0.0, 3.0]])  # w made orthogonal to u
+    np.testing.assert_allclose([u, w, n], [[1, 0, 0], [0, 0, 1], [0, -1, 0]], atol=1e-15)
+    u, w, n = parse_plane([[1, 0, -0.2], [0.3, 1, 0]])
+    np.testing.assert_allclose([u @ u, w @ w, u @ w], [1, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(n, np.cross(u, w), atol=1e-15)
+    # the axis planes given as vectors are the strings' planes, bit for bit
+    for text, vectors in (("xz", [[1, 0, 0], [0, 0, 1]]), ("yx", [[0, 1, 0], [1, 0, 0]])):
+        assert all(np.array_equal(a, b) for a, b in zip(parse_plane(text), parse_plane(vectors)))
+        a = PathTrajectory(SphericalHelix(plane=text), START, 4.0)
+        b = PathTrajectory(SphericalHelix(plane=vectors), START, 4.0)
+        assert all(np.array_equal(x, y) for x, y in zip(a.evaluate(1.3), b.evaluate(1.3)))
+    for bad in (
+        [[1, 0, 0], [2, 0, 0]],
+        [[0, 0, 0], [0, 1, 0]],
+        [[1, 0], [0, 1]],
+        [[1, 0, np.nan], [0, 1, 0]],
+    ):
+        with pytest.raises(TrajectoryError, match="plane must be"):
+            parse_plane(bad)
+
+
+def test_a_helix_in_a_tilted_plane_lies_on_its_sphere():
+    u, w, n = parse_plane([[1, 0, -0.2], [0.3, 1, 0]])
+    helix = PathTrajectory(
+        SphericalHelix(radius=0.1, height=0.2, turns=3, plane=[[1, 0, -0.2], [0.3, 1, 0]]), START, 5.0
+    )
+    centre = START + 0.1 * n  # from its bottom pole up along n = u × w
+    for t in np.linspace(0.0, 5.0, 23):
+        assert np.linalg.norm(helix.evaluate(t)[0] - centre) == pytest.approx(0.1, abs=1e-12)
+    np.testing.assert_allclose(helix.evaluate(5.0)[0], START + 0.2 * n, atol=1e-12)  # the top pole
 
 
 def test_paths_start_at_zero_offset_and_follow_their_formula():

@@ -170,6 +170,11 @@ class NullSpaceSettings:
         stiffness: κ_p ≥ 0, the share of the posture error the target closes per tick² (0: pure
             damping, no posture).
         posture: q_P (model order, one entry per joint), or None for the run's start pose.
+        posture_path: a moving posture q_P(t) instead: rows [t, q_1, …, q_n] (t [s], strictly
+            increasing; q in model order), linear between rows, the first row before it and the
+            last after it; the target then also follows its rate: q̈_P = −(κ_d/T_s)(q̇ − q̇_P)
+            − (κ_p/T_s²)(q − q_P). ``drake-cable try`` writes one where the start's posture cannot
+            be kept (:mod:`drake_cable.held_path`). None: the fixed posture.
         held_modes: correct the per-tick gains for the modes that the held actuation leaves
             growing or oscillating between ticks (A = ∂q̈/∂q at q_P under its static tensions;
             :func:`~drake_cable.control.null_space.held_mode_gains`): every mode then gets the
@@ -180,6 +185,7 @@ class NullSpaceSettings:
     damping: float = 1.0
     stiffness: float = 0.0
     posture: list[float] | None = None
+    posture_path: list[list[float]] | None = None
     held_modes: bool = False
 
     def problems(self) -> Problems:
@@ -194,7 +200,29 @@ class NullSpaceSettings:
                 reason = "must have one entry per joint (or null for the start pose)"
             if reason:
                 out.append(("posture", reason))
+        if self.posture_path is not None:
+            reason = _posture_path_problem(self.posture_path)
+            if reason is None and self.posture is not None:
+                reason = "give posture or posture_path, not both"
+            if reason:
+                out.append(("posture_path", reason))
         return out
+
+
+def _posture_path_problem(rows) -> str | None:
+    """Why ``rows`` are not rows [t, q_1, …, q_n] of one length ≥ 2, finite, t strictly increasing."""
+    if not rows:
+        return "must be a non-empty list of rows [t, q_1, ..., q_n]"
+    width = len(rows[0])
+    for i, row in enumerate(rows):
+        if len(row) != width or width < 2:
+            return f"row {i}: expected [t, q_1, ..., q_n] like row 0 ({width} values), got {len(row)} values"
+        reason = finite_list(row, None, -1e6, 1e6)
+        if reason:
+            return f"row {i}: {reason}"
+        if i and not row[0] > rows[i - 1][0]:
+            return f"row {i}: times must increase strictly, got {rows[i - 1][0]} then {row[0]}"
+    return None
 
 
 @dataclass

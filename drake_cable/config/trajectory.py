@@ -6,9 +6,11 @@ The formulas, sizes and planes of the shapes are in docs/trajectories.md and
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from drake_cable.config.checks import Problems, finite, finite_list, integer, one_of, positive
 
-__all__ = ["FRAMES", "MAX_DURATION", "SHAPES", "OrientationConfig", "TrajectoryConfig"]
+__all__ = ["FRAMES", "MAX_DURATION", "SHAPES", "OrientationConfig", "TrajectoryConfig", "plane_problem"]
 
 #: The reference shapes (:func:`drake_cable.trajectories.make_trajectory` builds each).
 SHAPES = (
@@ -31,9 +33,27 @@ _SIZE_MAX = 1e3  # [m] largest size of a path
 _COUNT_MAX = 10_000
 
 
-def _plane_problem(plane) -> str | None:
-    if not (isinstance(plane, str) and len(plane) == 2 and plane[0] != plane[1] and set(plane) <= set("xyz")):
+#: Two plane vectors closer to parallel than this (sine of their angle) are refused.
+_PARALLEL_SINE = 1e-3
+
+
+def plane_problem(plane) -> str | None:
+    """Why ``plane`` is neither two distinct world axes (``"xz"``) nor two finite, non-zero,
+    non-parallel world 3-vectors ``[u, w]``; None if it is one of them."""
+    if isinstance(plane, str):
+        if len(plane) == 2 and plane[0] != plane[1] and set(plane) <= set("xyz"):
+            return None
         return f"must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz'), got {plane!r}"
+    want = "must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz') or two world vectors [[ux, uy, uz], [wx, wy, wz]]"
+    try:
+        a, b = (np.asarray(v, dtype=float) for v in plane)
+    except (TypeError, ValueError):
+        return f"{want}, got {plane!r}"
+    if a.shape != (3,) or b.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+        return f"{want}, got {plane!r}"
+    na, nb = np.linalg.norm(a), np.linalg.norm(b)
+    if na == 0.0 or nb == 0.0 or np.linalg.norm(np.cross(a, b)) <= _PARALLEL_SINE * na * nb:
+        return f"must be two non-zero, non-parallel vectors, got {plane!r}"
     return None
 
 
@@ -66,6 +86,9 @@ class TrajectoryConfig:
 
     ``shape`` selects the path (formulas in docs/trajectories.md); unset parameters take the
     shape's defaults. ``vertices`` (star) are 2-D plane offsets from x0. Sizes in m, durations in s.
+    The plane of a planar shape: ``plane``, two world axes (``"xz"``: u = x̂, w = ẑ), or
+    ``plane_vectors``, two world vectors [u, w] (u along the first, w the second made orthogonal
+    to it, n = u × w), for a plane that is not a pair of world axes.
 
     A user's own trajectory (:mod:`drake_cable.trajectories.samples`): ``waypoints`` take
     ``points`` (rows of x, y, z or x, y, z, roll, pitch, yaw after the start) and
@@ -77,6 +100,7 @@ class TrajectoryConfig:
     shape: str = "star"
     duration: float = 5.0
     plane: str | None = None
+    plane_vectors: list[list[float]] | None = None
     amplitude: float | None = None
     petals: int | None = None
     radius: float | None = None
@@ -104,9 +128,15 @@ class TrajectoryConfig:
         if reason:
             out.append(("duration", reason))
         if self.plane is not None:
-            reason = _plane_problem(self.plane)
+            reason = plane_problem(self.plane)
             if reason:
                 out.append(("plane", reason))
+        if self.plane_vectors is not None:
+            reason = plane_problem(self.plane_vectors)
+            if reason is None and self.plane is not None:
+                reason = "give plane or plane_vectors, not both"
+            if reason:
+                out.append(("plane_vectors", reason))
         for name in ("amplitude", "radius", "height", "turns", "major_radius", "minor_radius", "width"):
             value = getattr(self, name)
             if value is not None:

@@ -20,6 +20,12 @@ of eq. (25) (decision z = [q̈; a]) it adds γ NᵀN to the q̈ block of the Hes
 −γ NᵀN q̈_P to the q̈ part of the linear term (:meth:`NullSpaceCost.hessian`,
 :meth:`NullSpaceCost.gradient`); the constraints are unchanged.
 
+The posture may move: ``settings.posture_path`` gives q_P(t) as rows [t, q] (linear between
+them); the target then follows its rate too, q̈_P = −(κ_d/T_s)(q̇ − q̇_P) − (κ_p/T_s²)(q − q_P),
+so that the self-motion can be steered along a planned joint path (``drake-cable try`` plans
+one where the start's posture cannot be kept, :mod:`drake_cable.held_path`). Without a path
+the arithmetic is the fixed posture's, bit for bit.
+
 Why it leaves the task alone: with W_q = I, N is the orthogonal projector onto null(J) and
 I − N onto range(Jᵀ), so g_t + γ g_n splits into ‖(I − N)(q̈ − q̈_T)‖² + ‖N(q̈ − q̈_T)‖² +
 γ‖N(q̈ − q̈_P)‖²: without active bounds the task part of q̈ is still (I − N)q̈_T, and the
@@ -132,6 +138,13 @@ def held_mode_gains(A: np.ndarray, period: float, damping: float, stiffness: flo
     return (V @ np.diag(kd) @ V_inv).real, (V @ np.diag(kp) @ V_inv).real
 
 
+def _posture_path(rows: np.ndarray):
+    """(times (k,), postures (k, n), rates (k−1, n)) of rows [t, q…] (checked by the settings)."""
+    times, postures = rows[:, 0].copy(), rows[:, 1:].copy()
+    rates = np.diff(postures, axis=0) / np.diff(times)[:, None]
+    return times, postures, rates
+
+
 @dataclass
 class NullSpaceCost:
     """One tick's γ‖N (q̈ − q̈_P)‖² (see the module docstring).
@@ -180,6 +193,17 @@ class NullSpaceDamping:
     ):
         n = robot.n
         chosen = settings.posture if settings.posture is not None else posture
+        #: (times (k,), postures (k, n), rates (k, n)) of ``settings.posture_path``, else None
+        self.path = None
+        if settings.posture_path is not None:
+            rows = np.asarray(settings.posture_path, dtype=float)
+            if rows.ndim != 2 or rows.shape[1] != n + 1:
+                raise ValueError(
+                    f"null_space.posture_path: expected rows [t, q_1, ..., q_{n}] ({n + 1} values), "
+                    f"got rows of {rows.shape[-1]}"
+                )
+            self.path = _posture_path(rows)
+            chosen = rows[0, 1:]
         q_P = np.asarray(robot.q_initial if chosen is None else chosen, dtype=float)
         if q_P.shape != (n,) or not np.all(np.isfinite(q_P)):
             raise ValueError(
@@ -214,10 +238,32 @@ class NullSpaceDamping:
         A = held_actuation_jacobian(self._robot, q, a0)
         return held_mode_gains(A, self.period, self.settings.damping, self.settings.stiffness)
 
-    def evaluate(self, terms) -> NullSpaceCost:
-        """The term at this tick (J, q, q̇ from ``terms``)."""
+    def posture_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q_P(t), q̇_P(t)) of the posture path (linear between rows; held outside them)."""
+        times, postures, rates = self.path
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        if k < 0:
+            return postures[0], np.zeros_like(postures[0])
+        if k >= len(times) - 1:
+            return postures[-1], np.zeros_like(postures[-1])
+        return postures[k] + (t - times[k]) * rates[k], rates[k]
+
+    def evaluate(self, terms, t: float = 0.0) -> NullSpaceCost:
+        """The term at this tick (J, q, q̇ from ``terms``; ``t`` [s] the tick's time, used by a
+        posture path only)."""
         s = self.settings
-        if self.gains is None:
+        if self.path is not None:
+            q_P, v_P = self.posture_at(t)
+            if self.gains is None:
+                target = posture_acceleration(
+                    terms.q, terms.v - v_P, q_P, s.damping, s.stiffness, self.period
+                )
+            else:
+                self.gains = self._held_gains(np.asarray(terms.q, dtype=float)) or self.gains
+                K_d, K_p = self.gains
+                full = (1.0 + s.weight) / s.weight
+                target = -full * (K_d @ (np.asarray(terms.v) - v_P) + K_p @ (np.asarray(terms.q) - q_P))
+        elif self.gains is None:
             target = posture_acceleration(terms.q, terms.v, self.posture, s.damping, s.stiffness, self.period)
         else:
             # the modes move with the pose and its tensions: linearised again at every tick (a

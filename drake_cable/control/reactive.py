@@ -166,11 +166,14 @@ class ReactiveLaw:
         )
         self._no_rotation = np.eye(3)
 
-    def step(self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray) -> StepResult:
+    def step(
+        self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray, t: float = 0.0
+    ) -> StepResult:
         """Solve one tick. Returns a NaN actuation with a non-OK status on failure.
 
-        ``q``, ``v``, ``reference`` and ``theta`` are float arrays; the returned arrays are new,
-        the law's :attr:`terms` are overwritten by the next tick."""
+        ``q``, ``v``, ``reference`` and ``theta`` are float arrays; ``t`` [s] is the tick's time
+        (only a null-space posture path depends on it). The returned arrays are new, the law's
+        :attr:`terms` are overwritten by the next tick."""
         t0 = time.perf_counter()
         robot = self.robot
         diag = new_diagnostics()
@@ -212,7 +215,7 @@ class ReactiveLaw:
                 k += 1
         qp.n_active = k
         qdd_A = combine(results, n, self.form)
-        costs = [term.evaluate(terms) for term in self.costs]
+        costs = [term.evaluate(terms, t) for term in self.costs]
         diag[_HARD_ROWS] = k
         qp.update(
             M=terms.M,

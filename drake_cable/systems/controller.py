@@ -74,7 +74,9 @@ class ReactiveController(LeafSystem):
         x = np.array(self._state.Eval(context))
         n = self._n
         theta = np.array(context.get_numeric_parameter(self._theta_index).get_value())
-        result = self.law.step(x[:n], x[n:], np.array(self._reference.Eval(context)), theta)
+        result = self.law.step(
+            x[:n], x[n:], np.array(self._reference.Eval(context)), theta, context.get_time()
+        )
         if result.status == OK:
             discrete_state.get_mutable_vector(self._a).SetFromVector(result.a)
         discrete_state.get_mutable_vector(self._diag).SetFromVector(result.diagnostics)

@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from drake_cable.config.trajectory import plane_problem
 from drake_cable.errors import TrajectoryError
 
 _AXES = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]), "z": np.array([0.0, 0.0, 1.0])}
@@ -96,13 +97,24 @@ def check_array(value, name: str, shape: tuple) -> np.ndarray:
 
 
 def parse_plane(plane) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World unit vectors (u, w, n = u × w) of a plane string such as ``"xz"`` (n = −ŷ)."""
-    if not isinstance(plane, str) or len(plane) != 2 or plane[0] == plane[1] or not set(plane) <= set("xyz"):
-        raise TrajectoryError(
-            f"plane must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz'), got {plane!r}"
-        )
-    u, w = _AXES[plane[0]], _AXES[plane[1]]
-    return u.copy(), w.copy(), np.cross(u, w)
+    """World unit vectors (u, w, n = u × w) of a plane: a string of two world axes such as
+    ``"xz"`` (n = −ŷ), or two world vectors ``[u, w]`` (any length, not parallel): u along the
+    first, w the second made orthogonal to it (Gram-Schmidt), n = u × w."""
+    if isinstance(plane, str):
+        if len(plane) != 2 or plane[0] == plane[1] or not set(plane) <= set("xyz"):
+            raise TrajectoryError(
+                f"plane must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz'), got {plane!r}"
+            )
+        u, w = _AXES[plane[0]], _AXES[plane[1]]
+        return u.copy(), w.copy(), np.cross(u, w)
+    reason = plane_problem(plane)
+    if reason:
+        raise TrajectoryError(f"plane {reason}")
+    a, b = (np.asarray(v, dtype=float) for v in plane)
+    u = a / np.linalg.norm(a)
+    w = b - (b @ u) * u
+    w = w / np.linalg.norm(w)
+    return u, w, np.cross(u, w)
 
 
 # --------------------------------------------------------------------------- time scaling

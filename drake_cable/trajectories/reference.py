@@ -85,7 +85,8 @@ def make_trajectory(config: TrajectoryConfig, robot, q0: np.ndarray, base_dir=No
     is looked up (the scenario file's folder). Raises :class:`ScenarioError` naming the shape."""
     start = robot.operational_point(q0)
     shape = config.shape
-    plane = {} if config.plane is None else {"plane": config.plane}
+    given = config.plane if config.plane_vectors is None else config.plane_vectors
+    plane = {} if given is None else {"plane": given}
     T = config.duration
     space = robot.operational_space
     try:
