@@ -4,9 +4,13 @@ traceback)."""
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import signal
 import sys
+import tempfile
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -445,7 +449,43 @@ def _cmd_show(args) -> int:
 
 
 #: The function of each subcommand (``import caspr``: of ``import``'s ``caspr``).
+#: Short runs that between them reach every numba kernel family (``drake-cable compile``): the
+#: reactive tick with and without interference avoidance and swivel pulleys, and the hardware
+#: stack against the emulated arm in lock-step (status and command frames, the emulator's physics).
+COMPILE_RUNS = [
+    ["run", "bmarm_star", "--duration", "0.2"],
+    ["run", "spiderarm_rose", "--duration", "0.2"],
+    ["run", "fastkit_helix", "--duration", "0.2"],
+    ["run", "bmarm_helix_hardware", "--emulate", "--lockstep", "--duration", "0.2"],
+]
+
+
+def _cmd_compile(args) -> int:
+    """Compile every numba kernel into numba's on-disk cache ahead of the first real run: the
+    first process that runs a kernel compiles it (tens of seconds for the whole tick), every
+    later one loads it. Runs :data:`COMPILE_RUNS` into a temporary folder, one line each."""
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, argv in enumerate(COMPILE_RUNS, 1):
+            label = " ".join(a for a in argv[1:] if not a.startswith("--") and a != "0.2")
+            print(f"compile [{i}/{len(COMPILE_RUNS)}] {label} ...", end="", flush=True)
+            t0 = time.perf_counter()
+            run_args = build_parser().parse_args(
+                [*argv, "--out", f"{tmp}/{i}", "--no-progress", "--no-animation"]
+            )
+            output = io.StringIO()
+            with contextlib.redirect_stdout(output):
+                code = run_args.func(run_args)
+            if code != 0:
+                print(output.getvalue())
+                raise DrakeCableError(f"compile: `drake-cable {' '.join(argv)}` exited with {code}")
+            print(f" {time.perf_counter() - t0:.1f} s", flush=True)
+    print(f"compiled: every kernel family is in numba's cache ({time.perf_counter() - start:.1f} s)")
+    return 0
+
+
 COMMANDS = {
+    "compile": _cmd_compile,
     "describe": _cmd_describe,
     "show": _cmd_show,
     "run": _cmd_run,

@@ -37,6 +37,12 @@ def build_parser(
     p.add_argument("--no-html", action="store_true", help="write only the PNG")
     p.set_defaults(func=commands["show"])
 
+    p = sub.add_parser(
+        "compile",
+        help="compile every numba kernel into its on-disk cache, ahead of the first run (part of the install)",
+    )
+    p.set_defaults(func=commands["compile"])
+
     p = sub.add_parser("run", help="simulate a scenario headless and write summary, trace and plots")
     p.add_argument("scenario", help="scenario file, or the name of a shipped scenario (e.g. bmarm_star)")
     p.add_argument("--out", help="output directory (default runs/<scenario name>)")

@@ -112,6 +112,8 @@ def cli_misuses(tmp: Path) -> list[Case]:
     cases = [
         Case("no command", []),
         Case("unknown command", ["simulate", "bmarm_star"]),
+        Case("compile: extra positional", ["compile", "bmarm_star"]),
+        Case("compile: unknown option", ["compile", "--quick"]),
         Case("run: no scenario", ["run"]),
         Case("run: unknown scenario", ["run", "no_such_scenario"]),
         Case("run: missing file", ["run", "/nonexistent/x.yaml"]),

@@ -31,7 +31,18 @@ def test_the_corpus_covers_every_subcommand(tmp_path):
     cases = cli_misuses(tmp_path)
     assert len(cases) >= 40
     commands = {c.argv[0] for c in cases if c.argv}
-    assert {"run", "describe", "show", "study", "ilc", "emulate", "bench", "import", "try"} <= commands
+    assert {
+        "run",
+        "describe",
+        "show",
+        "study",
+        "ilc",
+        "emulate",
+        "bench",
+        "import",
+        "try",
+        "compile",
+    } <= commands
 
 
 def test_every_misuse_gives_one_clear_line_in_process(tmp_path, capsys, monkeypatch):
@@ -146,3 +157,14 @@ def test_a_bad_out_is_refused_before_anything_runs(tmp_path, capsys, monkeypatch
         err = capsys.readouterr().err.splitlines()
         assert err[0].startswith("drake-cable: error: output folder ") and out in err[0], err
     assert (tmp_path / "FILE").read_text() == "x"
+
+
+def test_compile_runs_every_kernel_family_once_and_says_so(capsys):
+    assert main(["compile"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(" ...")[0] for line in lines[:-1]] == [
+        f"compile [{i}/{len(cli.COMPILE_RUNS)}] {run[1]}" for i, run in enumerate(cli.COMPILE_RUNS, 1)
+    ]
+    assert lines[-1].startswith("compiled: every kernel family is in numba's cache")
+    # the hardware stack is among them (its frames and the emulator's physics are kernels too)
+    assert any("--emulate" in run for run in cli.COMPILE_RUNS)
