@@ -11,6 +11,7 @@ import numpy as np
 from drake_cable.config.trajectory import TrajectoryConfig
 from drake_cable.control.null_space import null_space_projector
 from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
+from drake_cable.errors import CableGeometryError
 from drake_cable.held_path import plan_held_path
 from drake_cable.model.robot import CableRobot
 from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
@@ -231,7 +232,10 @@ def dry_run_path(robot: CableRobot, section: dict, size: float, samples: int = 4
             q = q + step + null_space_projector(J, w_inv, damping) @ (q0 - q)
         x, R = robot.operational_frame(q)
         miss = tracking_error(x, R, x_d, orientation)[space.position_rows]
-        a = minimum_norm_actuation(robot, q)
+        try:
+            a = minimum_norm_actuation(robot, q)
+        except CableGeometryError:  # a cable's geometry undefined at q: not a pose to hold
+            a = None
         if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or a is None:
             return float(t), held
         held.append((q.copy(), a))

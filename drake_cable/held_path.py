@@ -29,6 +29,7 @@ import numpy as np
 from scipy.optimize import linprog, minimize
 
 from drake_cable.control.tracking import tracking_error
+from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
 from drake_cable.model.statics import minimum_norm_actuation
 
@@ -65,9 +66,12 @@ class HeldPath:
 def tension_margin(robot: CableRobot, q) -> float:
     """The static tension margin at q [N or N·m]: the largest t such that some actuation with
     a_min + t ≤ a ≤ a_max − t (the finite bounds only) holds q at rest (B(q) a = G(q));
-    negative where none within the bounds does, −inf where none at all does, ``MARGIN_CAP`` where
-    no bound limits it. A linear program (HiGHS)."""
-    B = robot.actuation_matrix(q)
+    negative where none within the bounds does, −inf where none at all does or a cable's geometry
+    is undefined at q, ``MARGIN_CAP`` where no bound limits it. A linear program (HiGHS)."""
+    try:
+        B = robot.actuation_matrix(q)
+    except CableGeometryError:
+        return -np.inf
     G = robot.gravity(q)
     a_min, a_max = robot.actuation_bounds()
     m = B.shape[1]
@@ -88,6 +92,14 @@ def tension_margin(robot: CableRobot, q) -> float:
         method="highs",
     )
     return float(-result.fun) if result.status == 0 else -np.inf
+
+
+def _holding_actuation(robot: CableRobot, q):
+    """:func:`~drake_cable.model.statics.minimum_norm_actuation`, None where a cable's geometry is undefined."""
+    try:
+        return minimum_norm_actuation(robot, q)
+    except CableGeometryError:
+        return None
 
 
 def _orientation(robot: CableRobot):
@@ -111,7 +123,7 @@ def plan_held_path(
     m = len(a_min)
     orientation = _orientation(robot)
     rows = robot.operational_space.position_rows
-    a0 = minimum_norm_actuation(robot, q0)
+    a0 = _holding_actuation(robot, q0)
     if a0 is None:
         return HeldPath(
             np.zeros(1), q0[None], np.array([tension_margin(robot, q0)]), 0.0, "no tensions hold q_initial"
@@ -186,11 +198,14 @@ def plan_held_path(
         ]
         if len(bounds_jacobian):
             constraints.append({"type": "ineq", "fun": within_bounds, "jac": lambda z: bounds_jacobian})
-        result = minimize(
-            lambda z: -z[-1], z, jac=lambda z: objective_gradient, method="SLSQP", bounds=bounds,
-            constraints=constraints,
-            options={"maxiter": 200, "ftol": 1e-9},
-        )  # fmt: skip
+        try:
+            result = minimize(
+                lambda z: -z[-1], z, jac=lambda z: objective_gradient, method="SLSQP", bounds=bounds,
+                constraints=constraints,
+                options={"maxiter": 200, "ftol": 1e-9},
+            )  # fmt: skip
+        except CableGeometryError as exc:  # the optimiser stepped where a cable is undefined
+            return HeldPath(np.array(times), np.array(postures), np.array(margins), float(t), str(exc))
         q = result.x[:n]
         x, R = robot.operational_frame(q)
         miss = float(np.linalg.norm(tracking_error(x, R, x_d, orientation)[rows]))
@@ -201,7 +216,7 @@ def plan_held_path(
             reason = f"the reference is not reached (miss {miss:.3g} m > {tolerance:.3g} m)"
         elif np.linalg.norm(q - q_prev) > step * (1.0 + 1e-6) + 1e-12:
             reason = "no pose within the step reaches the reference"
-        elif minimum_norm_actuation(robot, q) is None:
+        elif _holding_actuation(robot, q) is None:
             reason = "no pose within the step that reaches the reference is held by tensions within bounds"
         if reason:
             return HeldPath(np.array(times), np.array(postures), np.array(margins), float(t), reason)

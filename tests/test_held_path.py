@@ -84,3 +84,27 @@ def test_a_path_out_of_reach_stops_and_says_why(robots):
     assert path.stop is not None and 0.0 < path.stop <= 4.0
     assert "not reached" in path.reason or "within the step" in path.reason
     assert len(path.times) == len(path.postures) == len(path.margins) >= 1
+
+
+def test_where_a_cables_geometry_is_undefined_the_path_stops_and_the_dry_run_too():
+    from drake_cable.errors import CableGeometryError
+    from drake_cable.first_paths import dry_run_path
+
+    robot = load_robot("bmarm")  # its own instance: its actuation matrix is replaced below
+    q0 = robot.q_initial.copy()
+    original = robot.actuation_matrix
+
+    def undefined_away_from_the_start(q):
+        if np.linalg.norm(np.asarray(q) - q0) > 0.02:
+            raise CableGeometryError("bmarm: cable_1: its attachments coincide (test)")
+        return original(q)
+
+    robot.actuation_matrix = undefined_away_from_the_start
+    assert tension_margin(robot, q0 + 0.1) == -np.inf
+    path = plan_held_path(robot, _circle(robot, 0.05), 1e-5, samples=8)
+    assert path.stop is not None and ("cable_1" in path.reason or "held by tensions" in path.reason), (
+        path.reason
+    )
+    section = {"shape": "circle", "duration": 4.0, "radius": 0.05, "plane": "xz"}
+    stop, held = dry_run_path(robot, section, 0.1, samples=8)
+    assert stop is not None and 0.0 < stop <= 4.0  # a stop, not the error
