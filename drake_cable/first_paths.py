@@ -1,6 +1,6 @@
 """The candidate trajectories of a first run (``drake-cable try``) and how one is chosen: quasi-
 static dry runs with the start's posture kept, and, where none is held that way, a planned held
-joint path (:mod:`drake_cable.held_path`). :func:`drake_cable.first_run.plan_trajectory` sizes the
+joint path (:mod:`drake_cable.control.held_path`). :func:`drake_cable.first_run.plan_trajectory` sizes the
 trajectory and calls :func:`choose_path`; the rules are in :mod:`drake_cable.first_run`'s docstring.
 """
 
@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from drake_cable.config.trajectory import TrajectoryConfig
+from drake_cable.control.held_path import plan_held_path
 from drake_cable.control.null_space import null_space_projector
 from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
 from drake_cable.errors import CableGeometryError
-from drake_cable.held_path import plan_held_path
 from drake_cable.model.robot import CableRobot
 from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
 from drake_cable.trajectories import make_trajectory
@@ -182,13 +182,13 @@ def choose_path(robot: CableRobot, axis_aligned: list, inward: list, size: float
     note = (
         "chosen: no candidate is held with the start's posture kept; this one is held along a "
         f"planned joint path (static tension margin >= {float(path.margins.min()):.3g}, "
-        "drake_cable.held_path) that the null-space posture follows (controller.null_space.posture_path)"
+        "drake_cable.control.held_path) that the null-space posture follows (controller.null_space.posture_path)"
     )
     return chosen, note, path.rows()
 
 
 def _along_held_path(robot: CableRobot, candidates: list, size: float):
-    """The first candidate with a held path (:func:`~drake_cable.held_path.plan_held_path`,
+    """The first candidate with a held path (:func:`~drake_cable.control.held_path.plan_held_path`,
     reached within a quarter of the tracking goal as in the dry run) and the path; None if none."""
     q0 = robot.q_initial
     for section, description in candidates:

@@ -21,7 +21,7 @@ kept) reaches and holds every sample with tensions within bounds, the fastest mo
 the held tensions along it staying at ωT_s ≤ ``FAST_MODE``
 (:func:`~drake_cable.first_paths.path_growth_rate`), is taken; if every held path has a faster
 mode, the one whose fastest is slowest. If none is held with the start's posture but tensions
-hold the start, the self-motion is planned instead (:mod:`drake_cable.held_path`: at each
+hold the start, the self-motion is planned instead (:mod:`drake_cable.control.held_path`: at each
 sample, the pose with the largest static tension margin within 0.1 rad of the previous): the
 first candidate (the inward ones first) with a held joint path is taken, and the controller's
 null-space posture follows that path (``null_space.posture_path``). If none, the first, with a

@@ -37,7 +37,7 @@ LAYER_ROLES = [
     "settings (dataclasses + checks)",
     "scenario files, the robot, the wire protocol",
     "references; the math of one tick",
-    "analysis, pictures; LeafSystems; the emulated arm",
+    "analysis, pictures; LeafSystems; the emulated arm; first-run paths",
     "one station; what a hardware run adds",
     "the loop around either station",
     "one run loop",

@@ -24,9 +24,8 @@ LAYERS = [
         "systems",
         "emulator",
         "visualization",
-        "held_path",
-    ],  # analysis, pictures; LeafSystems; the emulated arm; a held joint path
-    ["first_paths"],  # the candidate trajectories of a first run
+        "first_paths",
+    ],  # analysis, pictures; LeafSystems; the emulated arm; a first run's candidate trajectories
     ["station", "realtime_session"],  # one station; what a hardware run adds
     ["closed_loop"],  # the loop around either station
     ["run_loop"],  # one run loop

@@ -174,7 +174,7 @@ class NullSpaceSettings:
             increasing; q in model order), linear between rows, the first row before it and the
             last after it; the target then also follows its rate: q̈_P = −(κ_d/T_s)(q̇ − q̇_P)
             − (κ_p/T_s²)(q − q_P). ``drake-cable try`` writes one where the start's posture cannot
-            be kept (:mod:`drake_cable.held_path`). None: the fixed posture.
+            be kept (:mod:`drake_cable.control.held_path`). None: the fixed posture.
         held_modes: correct the per-tick gains for the modes that the held actuation leaves
             growing or oscillating between ticks (A = ∂q̈/∂q at q_P under its static tensions;
             :func:`~drake_cable.control.null_space.held_mode_gains`): every mode then gets the

@@ -23,7 +23,7 @@ of eq. (25) (decision z = [q̈; a]) it adds γ NᵀN to the q̈ block of the Hes
 The posture may move: ``settings.posture_path`` gives q_P(t) as rows [t, q] (linear between
 them); the target then follows its rate too, q̈_P = −(κ_d/T_s)(q̇ − q̇_P) − (κ_p/T_s²)(q − q_P),
 so that the self-motion can be steered along a planned joint path (``drake-cable try`` plans
-one where the start's posture cannot be kept, :mod:`drake_cable.held_path`). Without a path
+one where the start's posture cannot be kept, :mod:`drake_cable.control.held_path`). Without a path
 the arithmetic is the fixed posture's, bit for bit.
 
 Why it leaves the task alone: with W_q = I, N is the orthogonal projector onto null(J) and

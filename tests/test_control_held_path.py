@@ -4,7 +4,7 @@ path whose every pose reaches its sample and is held, within its step; where it 
 import numpy as np
 import pytest
 
-from drake_cable.held_path import MARGIN_CAP, plan_held_path, tension_margin
+from drake_cable.control.held_path import MARGIN_CAP, plan_held_path, tension_margin
 from drake_cable.model import statics
 from drake_cable.model.loader import parse_spec
 from drake_cable.model.robot import load_robot
