@@ -52,19 +52,19 @@ def _plane(u: int, w: int) -> str:
     return AXES[u] + AXES[w]
 
 
+def _helix_section(size: float, duration: float, plane: dict) -> dict:
+    """A spherical helix of 2 turns, radius s/2, height s; ``plane``: {"plane": …} or
+    {"plane_vectors": …}."""
+    return {"shape": "spherical_helix", "duration": duration, "radius": round6(size / 2.0), "height": size,
+            "turns": 2, **plane}  # fmt: skip
+
+
 def _helix(k: int, sign: float, movable, size: float, duration: float):
     """A helix rising along ``sign``·axis k, in the plane of the other two movable axes."""
     u, w = sorted(a for a in movable if a != k)
     if np.cross(np.eye(3)[u], np.eye(3)[w])[k] * sign < 0.0:
         u, w = w, u
-    section = {
-        "shape": "spherical_helix",
-        "duration": duration,
-        "radius": round6(size / 2.0),
-        "height": size,
-        "turns": 2,
-        "plane": _plane(u, w),
-    }
+    section = _helix_section(size, duration, {"plane": _plane(u, w)})
     return section, f"helix: 2 turns, radius s/2, height s along {'+' if sign > 0 else '-'}{AXES[k]}"
 
 
@@ -133,14 +133,7 @@ def _toward_centre(shape: str, movable, to_centre, size: float, duration: float)
     if shape == "helix" and len(movable) >= 3:
         u = perpendicular(axes[0])
         w = np.cross(n_hat, u)  # u × w = n̂: the helix rises towards the centre
-        section = {
-            "shape": "spherical_helix",
-            "duration": duration,
-            "radius": round6(size / 2.0),
-            "height": size,
-            "turns": 2,
-            "plane_vectors": [vector(u), vector(w)],
-        }
+        section = _helix_section(size, duration, {"plane_vectors": [vector(u), vector(w)]})
         out.append(
             (
                 section,
