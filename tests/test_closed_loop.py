@@ -123,3 +123,45 @@ def test_a_robot_whose_joints_are_all_motor_driven_runs_with_the_default_control
         assert (tmp_path / name / "actuation.png").exists() and not (
             tmp_path / name / "plot_error.txt"
         ).exists()
+
+
+def test_a_run_does_per_step_only_the_cable_forces_and_per_tick_the_rest(monkeypatch):
+    """Per 1 ms RK2 step the only Python is the cable force system's output, twice (one per
+    stage); the controller updates once per tick, the loggers sample at the ticks only, and the
+    simulator does not publish at every step."""
+    from pydrake.systems.analysis import ExtractSimulatorConfig
+
+    from drake_cable.closed_loop import build_closed_loop
+    from drake_cable.run_loop import simulate
+    from drake_cable.systems.cable_actuation import CableActuation
+    from drake_cable.systems.controller import ReactiveController
+
+    calls = {"cables": 0, "ticks": 0}
+    calc, update = CableActuation._calc_generalized, ReactiveController._update
+
+    def counted_calc(self, context, output):
+        calls["cables"] += 1
+        calc(self, context, output)
+
+    def counted_update(self, context, discrete_state):
+        calls["ticks"] += 1
+        update(self, context, discrete_state)
+
+    monkeypatch.setattr(CableActuation, "_calc_generalized", counted_calc)
+    monkeypatch.setattr(ReactiveController, "_update", counted_update)
+    scenario = load_scenario("bmarm_star")
+    scenario.duration = 0.1
+    built = build_closed_loop(scenario)
+    assert not ExtractSimulatorConfig(built.simulator).publish_every_time_step
+    calls.update(cables=0, ticks=0)
+    result = simulate(built)
+    ticks = len(result.trace["t"])
+    steps = round(ticks * built.period / scenario.simulation.simulator.max_step_size)
+    assert (ticks, steps) == (10, 100)
+    assert calls == {"cables": 2 * steps, "ticks": ticks}
+    context = built.simulator.get_context()
+    for name, logger in built.loggers.items():
+        times = logger.FindLog(context).sample_times()
+        np.testing.assert_allclose(
+            times, built.period * np.arange(ticks + 1), rtol=0, atol=1e-12, err_msg=name
+        )

@@ -154,3 +154,37 @@ def test_non_finite_cable_forces_are_a_clear_error(robots, mode):
     system.GetInputPort("plant_state").FixValue(ctx, x)
     with pytest.raises(RuntimeError, match="the plant state is not finite"):
         port.Eval(ctx)
+
+
+@pytest.mark.parametrize("mode", ["spatial", "generalized"])
+def test_the_calc_passes_its_kernel_exactly_the_types_the_entry_point_was_compiled_for(robots, mode):
+    """The output's calc calls the kernel's entry point without numba's type checks
+    (:mod:`drake_cable.kernels.entry`), so the arrays it passes must have the compiled types: the
+    inputs' ``Eval`` copies and the output's own vector, as a diagram hands them over."""
+    from numba import typeof
+
+    from drake_cable.kernels.actuation import applied_generalized_forces
+
+    robot = robots["spiderarm"]
+    builder = DiagramBuilder()
+    systems = add_cable_robot(builder, robot, force_mode=mode)
+    a = minimum_norm_actuation(robot, robot.q_initial)
+    source = builder.AddSystem(ConstantVectorSource(a))
+    builder.Connect(source.get_output_port(), systems.actuation.GetInputPort("actuation"))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    cables = systems.actuation
+    ctx = cables.GetMyContextFromRoot(context)
+    (signature,) = [
+        s
+        for s in applied_generalized_forces.signatures
+        if applied_generalized_forces.overloads[s].entry_point is cables._kernel
+    ]
+    x, act = cables.GetInputPort("plant_state").Eval(ctx), cables.GetInputPort("actuation").Eval(ctx)
+    out = cables.GetOutputPort("generalized_forces").Allocate().get_mutable_value().get_mutable_value()
+    passed = (cables._data, x if mode == "generalized" else cables._no_state, act, out)
+    assert tuple(typeof(v) for v in passed) == tuple(signature)
+    assert x.flags.owndata and act.flags.owndata  # Eval copies: nothing aliases the context
+    expected = np.zeros(robot.plant.num_velocities())
+    applied_generalized_forces(cables._data, passed[1], act, expected)
+    np.testing.assert_array_equal(cables.GetOutputPort("generalized_forces").Eval(ctx), expected)

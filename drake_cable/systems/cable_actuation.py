@@ -35,6 +35,7 @@ from drake_cable.config.simulation import FORCE_MODES
 from drake_cable.errors import CableGeometryError
 from drake_cable.kernels.actuation import ActuationData, applied_generalized_forces
 from drake_cable.kernels.cables import cable_wrenches_at
+from drake_cable.kernels.entry import compiled_entry
 from drake_cable.model.robot import CableRobot
 
 _ZERO3 = np.zeros(3)
@@ -109,8 +110,24 @@ class CableActuation(LeafSystem):
             if force_mode == "spatial"
             else {self.all_input_ports_ticket()}
         )
+        # The output's calc runs at every integrator stage (two per 1 ms RK2 step), so it does
+        # as little Python as it can: the kernel's compiled entry point for the argument types
+        # it is always called with (the inputs' ``Eval`` copies and the output's own vector are
+        # C-contiguous float64 arrays, tested), the ports' bound ``Eval`` methods.
+        self._kernel = compiled_entry(
+            applied_generalized_forces,
+            self._data,
+            np.zeros(self._nq + nv),
+            np.zeros(robot.m + robot.p),
+            np.zeros(nv),
+        )
+        self._eval_state = self._state.Eval
+        self._eval_actuation = self._actuation.Eval
         self.DeclareVectorOutputPort(
-            "generalized_forces", BasicVector(nv), self._calc_generalized, prerequisites_of_calc=prerequisites
+            "generalized_forces",
+            BasicVector(nv),
+            self._calc_generalized if self._with_cables else self._calc_efforts,
+            prerequisites_of_calc=prerequisites,
         )
 
     def _calc_spatial(self, context, output) -> None:
@@ -130,9 +147,16 @@ class CableActuation(LeafSystem):
         output.set_value(forces)
 
     def _calc_generalized(self, context, output) -> None:
-        x = self._state.Eval(context) if self._with_cables else self._no_state
-        if not applied_generalized_forces(
-            self._data, x, self._actuation.Eval(context), output.get_mutable_value()
+        """−Lᵀf + Aτ (generalized mode)."""
+        if not self._kernel(
+            self._data, self._eval_state(context), self._eval_actuation(context), output.get_mutable_value()
+        ):
+            self._raise_undefined(context)
+
+    def _calc_efforts(self, context, output) -> None:
+        """Aτ alone (spatial mode: the cables act through the spatial-force port)."""
+        if not self._kernel(
+            self._data, self._no_state, self._eval_actuation(context), output.get_mutable_value()
         ):
             self._raise_undefined(context)
 

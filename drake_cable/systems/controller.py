@@ -71,12 +71,12 @@ class ReactiveController(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         # Owned, writeable copies: the compiled kernels then always see the same array types
         # as in the warm-up tick (a read-only parameter view would be another specialisation).
-        x = np.array(self._state.Eval(context))
+        # A vector input port's ``Eval`` already returns a new owned array (tested), and
+        # ``CopyToVector`` the parameter's copy.
+        x = self._state.Eval(context)
         n = self._n
-        theta = np.array(context.get_numeric_parameter(self._theta_index).get_value())
-        result = self.law.step(
-            x[:n], x[n:], np.array(self._reference.Eval(context)), theta, context.get_time()
-        )
+        theta = context.get_numeric_parameter(self._theta_index).CopyToVector()
+        result = self.law.step(x[:n], x[n:], self._reference.Eval(context), theta, context.get_time())
         if result.status == OK:
             discrete_state.get_mutable_vector(self._a).SetFromVector(result.a)
         discrete_state.get_mutable_vector(self._diag).SetFromVector(result.diagnostics)
