@@ -147,7 +147,9 @@ def _cmd_bench(args) -> int:
             bench.format_table(
                 bench.summarize_controller(rows),
                 f"ranges over the runs: tick and floor (one daqp solve + one Drake M, C, G update) "
-                f"replayed in one loop on each run's states; rollout and bare plant; loop-speed "
+                f"replayed in one loop on each run's states; rollout and bare plant; the rollout's rest: "
+                f"cables (plant + cable system replayed − bare plant), ticks (the run's tick times), "
+                f"rest (controller system, events, loggers, run loop, trace); loop-speed "
                 f"figure {loop_before:.2f} s before, {loop_after:.2f} s after",
                 "",
             )

@@ -55,13 +55,14 @@ def controller_table(repeats: int = 3) -> str:
     rows = summarize_controller(bench_controller(repeats=repeats))
     after = loop_speed_figure()
     lines = [
-        "| robot | runs | tick p50 [ms] | floor p50 [ms] | tick ÷ floor | rollout [s] | bare plant [s] | rollout ÷ bare plant |",
-        "|---|---|---|---|---|---|---|---|",
+        "| robot | runs | tick p50 [ms] | floor p50 [ms] | tick ÷ floor | rollout [s] | bare plant [s] | rollout ÷ bare plant | cables [s] | ticks [s] | rest [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
             f"| {NAMES.get(r['robot'], r['robot'])} | {r['runs']} | {r['tick_p50_ms']} | {r['floor_p50_ms']} | "
-            f"{r['tick_over_floor']} | {r['rollout_s']} | {r['bare_plant_s']} | {r['rollout_over_bare']} |"
+            f"{r['tick_over_floor']} | {r['rollout_s']} | {r['bare_plant_s']} | {r['rollout_over_bare']} | "
+            f"{r['cables_s']} | {r['ticks_s']} | {r['rest_s']} |"
         )
     lines.append("")
     lines.append(f"Loop-speed figure (10 M additions): {before:.2f} s before, {after:.2f} s after.")

@@ -23,3 +23,15 @@ def test_bench_controller_reports_the_goal_ratios():
     assert summary[0]["runs"] == 2
     lo = min(float(r["tick_over_floor"]) for r in rows)
     assert summary[0]["tick_over_floor"].startswith(f"{lo:.3g}")
+
+
+def test_the_rollouts_parts_add_up_to_the_rollout():
+    rows = bench_controller(repeats=1, duration=0.2, scenarios={"bmarm": "bmarm_star"})
+    (row,) = rows
+    cables, ticks, rest = float(row["cables_s"]), float(row["ticks_s"]), float(row["rest_s"])
+    bare, rollout = float(row["bare_plant_s"]), float(row["rollout_s"])
+    assert ticks > 0.0
+    # the parts are differences of separately rounded figures (3 decimals each)
+    assert abs(bare + cables + ticks + rest - rollout) < 5e-3
+    summary = summarize_controller(rows)[0]
+    assert {"cables_s", "ticks_s", "rest_s"} <= set(summary)

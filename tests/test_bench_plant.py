@@ -44,3 +44,20 @@ def test_zero_forces_let_the_arm_fall():
     nq = built.robot.plant.num_positions()
     start = np.array([built.robot.info.to_drake_q(q) for q in trace["q"]])
     assert np.max(np.abs(ends[:, :nq] - start)) > 0.0
+
+
+def test_the_plant_with_the_cable_system_replays_the_run_exactly():
+    """Fed the recorded actuation, the plant with the run's cable force system does the run's
+    arithmetic: each period ends at the run's next recorded state bit for bit (the bare plant,
+    holding the tick's generalized force, only within a fraction of a tick's motion)."""
+    from drake_cable.bench.plant import replay_plant_with_cables
+
+    built, trace = _run()
+    robot = built.robot
+    seconds, ends = replay_plant_with_cables(built, trace)
+    assert seconds > 0.0
+    nq = robot.plant.num_positions()
+    recorded_q = np.array([robot.info.to_drake_q(q) for q in trace["q"][1:]])
+    recorded_v = np.array([robot.info.to_drake_v(v) for v in trace["v"][1:]])
+    np.testing.assert_array_equal(ends[:-1, :nq], recorded_q)
+    np.testing.assert_array_equal(ends[:-1, nq:], recorded_v)

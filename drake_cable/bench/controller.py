@@ -11,7 +11,13 @@ Per run of a scenario (``repeats`` runs):
   twice, once tick-then-floor and once floor-then-tick, so that neither gets the other's warm
   caches; tick ÷ floor is the ratio of the two medians;
 * **the bare plant** (:mod:`drake_cable.bench.plant`): rollout ÷ bare plant is the run's wall
-  time (``simulate``: reset, ticks, plant, loggers, trace) over the bare plant's.
+  time (``simulate``: reset, ticks, plant, loggers, trace) over the bare plant's;
+* **where the rest goes**: the same replay with the run's cable force system in the loop (fed
+  the recorded actuation): ``cables`` = that replay − the bare plant; ``ticks`` = the sum of
+  the run's own tick times (``ReactiveLaw.step``, as the controller records them); ``rest`` =
+  rollout − plant with cables − ticks: the controller system around its tick (port
+  evaluations, the discrete update), the simulator's tick events and loggers, the run loop's
+  checks and the trace.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ import time
 import daqp
 import numpy as np
 
-from drake_cable.bench.plant import time_bare_plant
+from drake_cable.bench.plant import time_bare_plant, time_plant_with_cables
 from drake_cable.bench.timing import percentiles, span
 from drake_cable.closed_loop import build_closed_loop
 from drake_cable.control.diagnostics import ControllerDiagnostics
@@ -101,6 +107,8 @@ def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=
             diag = ControllerDiagnostics(result.trace["diagnostics"].T)
             replay = replay_tick_and_floor(built, result.trace)
             bare = time_bare_plant(built, result.trace)
+            with_cables = time_plant_with_cables(built, result.trace)
+            ticks = float(np.sum(diag.tick_time))
             tick_p50 = float(np.median(replay["tick"]))
             floor_p50 = float(np.median(replay["floor"]))
             rows.append(
@@ -117,6 +125,9 @@ def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=
                     "rollout_s": f"{rollout:.3f}",
                     "bare_plant_s": f"{bare:.3f}",
                     "rollout_over_bare": f"{rollout / bare:.2f}",
+                    "cables_s": f"{with_cables - bare:.3f}",
+                    "ticks_s": f"{ticks:.3f}",
+                    "rest_s": f"{rollout - with_cables - ticks:.3f}",
                     "real_time_factor": f"{result.summary['real_time_factor']:.1f}x",
                 }
             )
@@ -125,7 +136,8 @@ def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=
 
 def summarize_controller(rows: list[dict]) -> list[dict]:
     """Per robot, the ranges (lo-hi over the runs) of the replayed tick and floor p50s, tick ÷
-    floor, and rollout ÷ bare plant (the figures the performance goals are stated in)."""
+    floor, and rollout ÷ bare plant (the figures the performance goals are stated in), and of
+    the rollout's parts beyond the bare plant (cables, ticks, rest)."""
     out = []
     for robot in dict.fromkeys(r["robot"] for r in rows):
         mine = [r for r in rows if r["robot"] == robot]
@@ -139,6 +151,9 @@ def summarize_controller(rows: list[dict]) -> list[dict]:
                 "rollout_s": span(r["rollout_s"] for r in mine),
                 "bare_plant_s": span(r["bare_plant_s"] for r in mine),
                 "rollout_over_bare": span(r["rollout_over_bare"] for r in mine),
+                "cables_s": span(r["cables_s"] for r in mine),
+                "ticks_s": span(r["ticks_s"] for r in mine),
+                "rest_s": span(r["rest_s"] for r in mine),
             }
         )
     return out

@@ -3,7 +3,9 @@ duration as a closed-loop run, driven by the run's recorded generalized forces r
 C++ source (a zero-order-hold ``TrajectorySource``), no Python system in the loop.
 
 It is what a rollout would cost if the controller, the cable force system, the loggers and the
-run loop were free: ``bench controller`` divides a whole run's wall time by it.
+run loop were free: ``bench controller`` divides a whole run's wall time by it. The same replay
+with the run's cable force system in the loop (fed the recorded actuation) tells the cable
+system's share apart from the controller's and the run loop's.
 """
 
 from __future__ import annotations
@@ -13,10 +15,11 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import TrajectorySource
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_cable.model.plant import build_plant
+from drake_cable.systems.robot_plant import add_cable_robot
 
 
 def recorded_generalized_forces(robot, trace: dict) -> np.ndarray:
@@ -33,27 +36,37 @@ def recorded_generalized_forces(robot, trace: dict) -> np.ndarray:
     return out
 
 
-def replay_bare_plant(built, trace: dict) -> tuple[float, np.ndarray]:
-    """(seconds, ends): the bare plant integrated over the run of ``trace`` (a run of
-    ``built``): at each tick the recorded state is set and the plant advanced to the next tick
-    under that tick's recorded generalized force (so that it follows the run instead of
-    drifting open loop), with ``built``'s integrator settings. ``ends`` (K, nq + nv): the
-    state reached at the end of each tick's period, Drake's order. Only the advancing is
-    timed."""
+def _replay(built, trace: dict, with_cables: bool) -> tuple[float, np.ndarray]:
+    """(seconds, ends) of the plant replaying ``trace`` tick by tick (see
+    :func:`replay_bare_plant`); ``with_cables``: the cable force system in the loop, fed the
+    recorded actuation (else the recorded generalized forces)."""
     robot = built.robot
     times = np.asarray(trace["t"])
     period = built.period
-    forces = recorded_generalized_forces(robot, trace)
+    sim = built.scenario.simulation
     builder = DiagramBuilder()
-    plant = builder.AddSystem(build_plant(robot.spec, built.scenario.simulation.plant_time_step).plant)
     breaks = np.append(times, times[-1] + period)
-    source = builder.AddSystem(
-        TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, np.vstack([forces, forces[-1:]]).T))
-    )
-    builder.Connect(source.get_output_port(), plant.get_applied_generalized_force_input_port())
+    if with_cables:
+        systems = add_cable_robot(builder, robot, time_step=sim.plant_time_step, force_mode=sim.force_mode)
+        plant, values, port = (
+            systems.plant,
+            np.asarray(trace["a"]),
+            systems.actuation.GetInputPort("actuation"),
+        )
+    else:
+        plant = builder.AddSystem(build_plant(robot.spec, sim.plant_time_step).plant)
+        values = recorded_generalized_forces(robot, trace)
+        port = plant.get_applied_generalized_force_input_port()
+    if with_cables:  # a_k held over the whole period, its end included (the run's last stage)
+        source = builder.AddSystem(ConstantVectorSource(values[0]))
+    else:
+        source = builder.AddSystem(
+            TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, np.vstack([values, values[-1:]]).T))
+        )
+    builder.Connect(source.get_output_port(), port)
     simulator = Simulator(builder.Build())
-    if built.scenario.simulation.plant_time_step == 0.0:
-        ApplySimulatorConfig(built.scenario.simulation.simulator, simulator)
+    if sim.plant_time_step == 0.0:
+        ApplySimulatorConfig(sim.simulator, simulator)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     states = np.hstack(
@@ -65,13 +78,39 @@ def replay_bare_plant(built, trace: dict) -> tuple[float, np.ndarray]:
     ends = np.empty_like(states)
     simulator.Initialize()
     elapsed = 0.0
+    held = (
+        source.get_mutable_source_value(source.GetMyMutableContextFromRoot(context)) if with_cables else None
+    )
     for k in range(len(times)):
         plant.SetPositionsAndVelocities(plant_context, states[k])
+        if held is not None:
+            held.SetFromVector(values[k])
         t0 = time.perf_counter()
-        simulator.AdvanceTo(times[k] + period)
+        simulator.AdvanceTo((k + 1) * period)  # the run's tick times, k·T_s, to the last bit
         elapsed += time.perf_counter() - t0
         ends[k] = plant.GetPositionsAndVelocities(plant_context)
     return elapsed, ends
+
+
+def replay_bare_plant(built, trace: dict) -> tuple[float, np.ndarray]:
+    """(seconds, ends): the bare plant integrated over the run of ``trace`` (a run of
+    ``built``): at each tick the recorded state is set and the plant advanced to the next tick
+    under that tick's recorded generalized force (so that it follows the run instead of
+    drifting open loop), with ``built``'s integrator settings. ``ends`` (K, nq + nv): the
+    state reached at the end of each tick's period, Drake's order. Only the advancing is
+    timed."""
+    return _replay(built, trace, with_cables=False)
+
+
+def replay_plant_with_cables(built, trace: dict) -> tuple[float, np.ndarray]:
+    """(seconds, ends) as :func:`replay_bare_plant`, but with the run's cable force system
+    (:class:`~drake_cable.systems.cable_actuation.CableActuation`, a Python LeafSystem evaluated
+    at every integrator stage) between the recorded actuation a = [f; τ] (a constant source set
+    to each tick's a, which holds it over the whole period as the controller's state does, its
+    last stage included) and the plant: the run's arithmetic, so its ``ends`` are the run's next
+    states bit for bit, and its time less the bare plant's is what the cable force system costs
+    a run."""
+    return _replay(built, trace, with_cables=True)
 
 
 def time_bare_plant(built, trace: dict) -> float:
@@ -79,3 +118,10 @@ def time_bare_plant(built, trace: dict) -> float:
     if len(trace["t"]) < 2:
         return float("nan")
     return replay_bare_plant(built, trace)[0]
+
+
+def time_plant_with_cables(built, trace: dict) -> float:
+    """Seconds of :func:`replay_plant_with_cables` (NaN for a run of fewer than two ticks)."""
+    if len(trace["t"]) < 2:
+        return float("nan")
+    return replay_plant_with_cables(built, trace)[0]
