@@ -11,7 +11,8 @@ Per run of a scenario (``repeats`` runs):
   twice, once tick-then-floor and once floor-then-tick, so that neither gets the other's warm
   caches; tick ÷ floor is the ratio of the two medians;
 * **the bare plant** (:mod:`drake_cable.bench.plant`): rollout ÷ bare plant is the run's wall
-  time (``simulate``: reset, ticks, plant, loggers, trace) over the bare plant's;
+  time (``simulate``: reset, ticks, plant, loggers, trace) over the bare plant's (each the
+  median of ``passes`` turns, rollout, plant with cables and bare plant alternated);
 * **where the rest goes**: the same replay with the run's cable force system in the loop (fed
   the recorded actuation): ``cables`` = that replay − the bare plant; ``ticks`` = the sum of
   the run's own tick times (``ReactiveLaw.step``, as the controller records them); ``rest`` =
@@ -90,10 +91,14 @@ def replay_tick_and_floor(built, trace: dict) -> dict:
     return {"tick": np.array(ticks), "floor": np.array(floors), "drake": np.array(drake), "qp": np.array(qp)}
 
 
-def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=None) -> list[dict]:
+def bench_controller(
+    repeats: int = 1, duration: float | None = None, scenarios=None, passes: int = 3
+) -> list[dict]:
     """Per robot and run: the run's tick and QP times, the replayed tick against its floor and
     the run against the bare plant (module docstring). ``scenarios``: robot → scenario name
-    (default :data:`CONTROLLER_SCENARIOS`)."""
+    (default :data:`CONTROLLER_SCENARIOS`). Within a run the rollout, the plant with the cable
+    system and the bare plant take turns ``passes`` times and each figure is the median over
+    the passes, so that a change of the machine's load falls on all three alike."""
     rows = []
     for robot, name in (scenarios or CONTROLLER_SCENARIOS).items():
         scenario = load_scenario(name)
@@ -101,14 +106,20 @@ def bench_controller(repeats: int = 1, duration: float | None = None, scenarios=
             scenario.duration = duration
         built = build_closed_loop(scenario)
         for run in range(repeats):
-            t0 = time.perf_counter()
-            result = simulate(built)
-            rollout = time.perf_counter() - t0
+            rollouts, bares, cabled, tick_sums = [], [], [], []
+            for _ in range(max(passes, 1)):
+                t0 = time.perf_counter()
+                result = simulate(built)
+                rollouts.append(time.perf_counter() - t0)
+                tick_sums.append(
+                    float(np.sum(ControllerDiagnostics(result.trace["diagnostics"].T).tick_time))
+                )
+                cabled.append(time_plant_with_cables(built, result.trace))
+                bares.append(time_bare_plant(built, result.trace))
+            rollout, bare = float(np.median(rollouts)), float(np.median(bares))
+            with_cables, ticks = float(np.median(cabled)), float(np.median(tick_sums))
             diag = ControllerDiagnostics(result.trace["diagnostics"].T)
             replay = replay_tick_and_floor(built, result.trace)
-            bare = time_bare_plant(built, result.trace)
-            with_cables = time_plant_with_cables(built, result.trace)
-            ticks = float(np.sum(diag.tick_time))
             tick_p50 = float(np.median(replay["tick"]))
             floor_p50 = float(np.median(replay["floor"]))
             rows.append(
