@@ -83,6 +83,39 @@ def test_manipulability_gradient_matches_central_differences(robots, name):
     np.testing.assert_allclose(robot.cable_lengths(q), terms_at(robot, q).lengths)
 
 
+def test_manipulability_skips_only_rows_that_are_exactly_zero(robots):
+    """∇K is computed for the joints on some cable's path only (SpiderArm: 6 of 12); computing
+    every row gives the same ∇K bit for bit, the skipped rows exactly 0."""
+    from numba import njit
+
+    from drake_cable.kernels.avoidance import dexterity_and_gradient
+    from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_columns
+
+    @njit
+    def every_row(md, tb, rows):
+        L = tb.L
+        dL = cable_jacobian_derivative_columns(
+            tb.P, tb.Jp, md.point_kind, md.point_group, md.slot_next, md.slot_F, md.slot_axis,
+            md.slot_radius, md.group_on_path, tb.joint_axes, md.revolute, md.ancestor_or_self,
+            md.seg_start, md.seg_end, md.seg_cable, L.shape[0], md.columns, rows,
+        )  # fmt: skip
+        return dexterity_and_gradient(np.ascontiguousarray(L[:, md.columns]), dL, rows)
+
+    robot = robots["spiderarm"]
+    f = ManipulabilityAvoidance(robot, ManipulabilitySettings(), 0.01)
+    on_path = np.asarray(robot.cable_tables.kernel.group_on_path).any(axis=0)
+    assert on_path.sum() == 6 and robot.n == 12
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        q = robot.q_initial + 0.3 * rng.uniform(-1, 1, robot.n)
+        terms = terms_at(robot, q)
+        result = f.evaluate(terms)
+        K, grad = every_row(f._data, terms.buffers, np.arange(robot.n))
+        assert K == result.h
+        np.testing.assert_array_equal(grad, result.gradient)
+        assert np.all(grad[~on_path] == 0.0) and np.any(grad[on_path] != 0.0)
+
+
 def interference_for(robot, name):
     if name == "spiderarm":
         return InterferenceAvoidance(robot, InterferenceSettings(enabled=True, cable_bodies=UR3_LINKS), 0.01)

@@ -70,10 +70,11 @@ def unilateral_dexterity(L_c):
 
 
 @njit(cache=True)
-def dexterity_and_gradient(L_c, dL_c):
+def dexterity_and_gradient(L_c, dL_c, rows):
     """K(L_c) and ∇K from dL_c[j] = ∂L_c/∂q_j (analytic: perturbation of the singular values,
     of the projector P = UUᵀ onto range(L_c), dP = (I − P) dL L⁺ + L⁺ᵀ dLᵀ (I − P), and of
-    η = n̂_i* at the minimising entry i*)."""
+    η = n̂_i* at the minimising entry i*), ∂K/∂q_j for the joints j in ``rows`` (0 for the
+    others: where dL_c[j] = 0, on no cable's path, the same arithmetic gives 0)."""
     m, c = L_c.shape
     nq = dL_c.shape[0]
     grad = np.zeros(nq)
@@ -97,7 +98,7 @@ def dexterity_and_gradient(L_c, dL_c):
     W = U / sv  # L⁺ᵀ = U Σ⁻¹ Vᵀ, applied as W @ (Vt @ x)
     u1, v1 = U[:, 0].copy(), Vt[0].copy()
     uc, vc = U[:, -1].copy(), Vt[-1].copy()
-    for j in range(nq):
+    for j in rows:
         dL = dL_c[j]
         d_max = u1 @ (dL @ v1)
         d_min = uc @ (dL @ vc)
@@ -119,7 +120,8 @@ def dexterity_value(L, columns):
 
 #: A manipulability function's bundle: the cable routing and tree arrays ∂L/∂q needs
 #: (:func:`~drake_cable.kernels.cable_derivatives.cable_jacobian_derivative_columns`), the
-#: cable-driven ``columns``, k₁, T_s, the form flag and scratch L_c (m, n_c).
+#: cable-driven ``columns``, the ``rows`` of ∇K that can be non-zero (the joints on some cable's
+#: path), k₁, T_s, the form flag and scratch L_c (m, n_c).
 MANIPULABILITY_FIELDS = [
     "point_kind",
     "point_group",
@@ -134,6 +136,7 @@ MANIPULABILITY_FIELDS = [
     "seg_end",
     "seg_cable",
     "columns",
+    "rows",
     "k1",
     "period",
     "caspr",
@@ -184,8 +187,9 @@ def manipulability(md, tb, v, with_gradient):
             md.seg_cable,
             L.shape[0],
             cols,
+            md.rows,
         )
-        K, grad = dexterity_and_gradient(L_c, dL_c)
+        K, grad = dexterity_and_gradient(L_c, dL_c, md.rows)
     else:
         K, grad = unilateral_dexterity(L_c), np.zeros(n)
     return K, grad, avoiding_acceleration(grad, v, md.k1, md.period, md.caspr)

@@ -79,6 +79,7 @@ def cable_jacobian_derivative(
         seg_cable,
         m,
         columns,
+        columns,
     )
 
 
@@ -101,10 +102,14 @@ def cable_jacobian_derivative_columns(
     seg_cable,
     m,
     columns,
+    rows,
 ):
     """(n, m, len(columns)) array D with D[j, i, c] = ∂L[i, columns[c]]/∂q_j: the columns of
     :func:`cable_jacobian_derivative` (same arguments, plus ``columns``), each entry computed
-    with the same arithmetic."""
+    with the same arithmetic, for the joints j in ``rows``; D[j] = 0 for the others. ∂L/∂q_j is
+    exactly zero for a joint on no cable's path (no attachment moves with it: every term above
+    has a factor of its Jacobian column or of ``path[j]``), so ``rows`` may leave those out
+    (e.g. SpiderArm's arm: 6 of its 12 joints), which halves the work there."""
     n = point_jacobians.shape[2]
     N = points.shape[0]
     nc = columns.shape[0]
@@ -136,7 +141,7 @@ def cable_jacobian_derivative_columns(
         path_a = group_on_path[point_group[a]] if a_body else group_on_path[0]
         Jb = point_jacobians[b]
         Ja = point_jacobians[a]
-        for j in range(n):
+        for j in rows:
             # ∂u/∂q_j = (I − uuᵀ) ṗ / ℓ with ṗ the relative motion of the two ends
             p0 = motion[b, 0, j] - motion[a, 0, j]
             p1 = motion[b, 1, j] - motion[a, 1, j]
