@@ -15,5 +15,6 @@ wrenches and generalized forces), :mod:`~drake_cable.kernels.cable_derivatives` 
 :mod:`~drake_cable.kernels.rotations`, :mod:`~drake_cable.kernels.tracking`,
 :mod:`~drake_cable.kernels.segments`, :mod:`~drake_cable.kernels.avoidance` (manipulability,
 interference, joint limits), :mod:`~drake_cable.kernels.qp` (the reactive QP's arrays) and
-:mod:`~drake_cable.kernels.actuation` (the cable force system's output).
+:mod:`~drake_cable.kernels.actuation` (the cable force system's output); :mod:`~drake_cable.kernels.entry`
+(a kernel's compiled entry point, called without numba's per-call dispatch).
 """
