@@ -1,10 +1,10 @@
 """Compiled numerical kernels (numba, ``cache=True``): the hot arithmetic of a control tick and
 of the cable force system, free of Drake and of the project's other layers.
 
-Every module here imports only numpy, numba, math and other modules of this package, so that
-the kernels can be compiled ahead, at install time, without Drake
-(:mod:`drake_cable.kernels.ahead`; ``tests/test_kernels_ahead.py`` checks that a run needs no
-other specialisation). The callers (the robot model, the control tick, the LeafSystems) own the
+Every module here imports only numpy, numba, math and other modules of this package. They are
+compiled ahead, at install time, by ``drake-cable compile`` (short runs that reach every kernel
+family, into numba's cache); :mod:`~drake_cable.kernels.cache` drops that cache when any source
+of the package changed, since numba only notices a change of a kernel's own file. The callers (the robot model, the control tick, the LeafSystems) own the
 data and pass preallocated arrays; the kernels write into them, so one tick makes a handful of
 compiled calls and allocates little.
 
@@ -18,3 +18,7 @@ interference, joint limits), :mod:`~drake_cable.kernels.qp` (the reactive QP's a
 :mod:`~drake_cable.kernels.actuation` (the cable force system's output); :mod:`~drake_cable.kernels.entry`
 (a kernel's compiled entry point, called without numba's per-call dispatch).
 """
+
+from drake_cable.kernels.cache import KERNELS, drop_stale_cache
+
+drop_stale_cache(KERNELS)
