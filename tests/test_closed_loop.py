@@ -152,7 +152,8 @@ def test_a_run_does_per_step_only_the_cable_forces_and_per_tick_the_rest(monkeyp
     scenario = load_scenario("bmarm_star")
     scenario.duration = 0.1
     built = build_closed_loop(scenario)
-    assert not ExtractSimulatorConfig(built.simulator).publish_every_time_step
+    # (drake 1.58 removed the option together with per-step publishing itself)
+    assert not getattr(ExtractSimulatorConfig(built.simulator), "publish_every_time_step", False)
     calls.update(cables=0, ticks=0)
     result = simulate(built)
     ticks = len(result.trace["t"])
