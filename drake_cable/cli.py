@@ -450,7 +450,6 @@ def _cmd_show(args) -> int:
     return 0
 
 
-#: The function of each subcommand (``import caspr``: of ``import``'s ``caspr``).
 #: Short runs that between them reach every numba kernel family (``drake-cable compile``): the
 #: reactive tick with and without interference avoidance and swivel pulleys, and the hardware
 #: stack against the emulated arm in lock-step (status and command frames, the emulator's physics).
@@ -469,8 +468,7 @@ def _cmd_compile(args) -> int:
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         for i, argv in enumerate(COMPILE_RUNS, 1):
-            label = " ".join(a for a in argv[1:] if not a.startswith("--") and a != "0.2")
-            print(f"compile [{i}/{len(COMPILE_RUNS)}] {label} ...", end="", flush=True)
+            print(f"compile [{i}/{len(COMPILE_RUNS)}] {argv[1]} ...", end="", flush=True)
             t0 = time.perf_counter()
             run_args = build_parser().parse_args(
                 [*argv, "--out", f"{tmp}/{i}", "--no-progress", "--no-animation"]
@@ -486,6 +484,7 @@ def _cmd_compile(args) -> int:
     return 0
 
 
+#: The function of each subcommand (``import caspr``: of ``import``'s ``caspr``).
 COMMANDS = {
     "compile": _cmd_compile,
     "describe": _cmd_describe,

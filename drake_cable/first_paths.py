@@ -12,9 +12,8 @@ from drake_cable.config.trajectory import TrajectoryConfig
 from drake_cable.control.held_path import plan_held_path
 from drake_cable.control.null_space import null_space_projector
 from drake_cable.control.tracking import tracking_error, weighted_pseudoinverse
-from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
-from drake_cable.model.statics import minimum_norm_actuation, passive_growth_rate
+from drake_cable.model.statics import holding_actuation, passive_growth_rate
 from drake_cable.trajectories import make_trajectory
 
 __all__ = [
@@ -68,9 +67,15 @@ def _helix(k: int, sign: float, movable, size: float, duration: float):
     return section, f"helix: 2 turns, radius s/2, height s along {'+' if sign > 0 else '-'}{AXES[k]}"
 
 
+def _circle_section(size: float, duration: float, plane: dict) -> dict:
+    """One turn of radius s/2 through x0, its centre at x0 − (s/2) u; ``plane`` as for
+    :func:`_helix_section`."""
+    return {"shape": "circle", "duration": duration, "radius": round6(size / 2.0), **plane}
+
+
 def _circle(u: int, w: int, size: float, duration: float):
     """A circle through x0 with its centre at x0 − (s/2) u."""
-    section = {"shape": "circle", "duration": duration, "radius": round6(size / 2.0), "plane": _plane(u, w)}
+    section = _circle_section(size, duration, {"plane": _plane(u, w)})
     return (
         section,
         f"circle: one turn of radius s/2 in the {_plane(u, w)} plane, centre at x0 - s/2 {AXES[u]}",
@@ -143,12 +148,9 @@ def _toward_centre(shape: str, movable, to_centre, size: float, duration: float)
     for a in axes[: 1 if len(movable) == 2 else 2]:
         if abs(n_hat[a]) > 0.95:
             continue
-        section = {
-            "shape": "circle",
-            "duration": duration,
-            "radius": round6(size / 2.0),
-            "plane_vectors": [vector(-n_hat), vector(perpendicular(a))],
-        }
+        section = _circle_section(
+            size, duration, {"plane_vectors": [vector(-n_hat), vector(perpendicular(a))]}
+        )
         out.append(
             (
                 section,
@@ -166,7 +168,7 @@ def choose_path(robot: CableRobot, axis_aligned: list, inward: list, size: float
     hold the start, the first (inward ones first: they stay reachable) with a planned held path
     (:func:`_along_held_path`), whose rows the null-space posture then follows."""
     chosen, note, held = _statically_feasible(robot, axis_aligned + inward, size, rate_hz)
-    if held or minimum_norm_actuation(robot, robot.q_initial) is None:
+    if held or holding_actuation(robot, robot.q_initial) is None:
         return chosen, note, None
     found = _along_held_path(robot, inward + axis_aligned, size)
     if found is None:
@@ -183,13 +185,17 @@ def choose_path(robot: CableRobot, axis_aligned: list, inward: list, size: float
 def _along_held_path(robot: CableRobot, candidates: list, size: float):
     """The first candidate with a held path (:func:`~drake_cable.control.held_path.plan_held_path`,
     reached within a quarter of the tracking goal as in the dry run) and the path; None if none."""
-    q0 = robot.q_initial
     for section, description in candidates:
-        config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
-        path = plan_held_path(robot, make_trajectory(config, robot, q0), 0.25 * TRACKING_GOAL * size)
+        path = plan_held_path(robot, _trajectory(robot, section), 0.25 * TRACKING_GOAL * size)
         if path.stop is None:
             return (section, description), path
     return None
+
+
+def _trajectory(robot: CableRobot, section: dict):
+    """The trajectory of a candidate's ``trajectory`` section, from q_initial."""
+    config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
+    return make_trajectory(config, robot, robot.q_initial)
 
 
 def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int = 40) -> float | None:
@@ -204,13 +210,10 @@ def static_dry_run(robot: CableRobot, section: dict, size: float, samples: int =
 def dry_run_path(robot: CableRobot, section: dict, size: float, samples: int = 40):
     """:func:`static_dry_run`'s stop time and the held samples along the way: a list of
     (q, a), a the minimum-norm static actuation at q."""
-    config = TrajectoryConfig(**{k: v for k, v in section.items() if k != "orientation"})
     q0 = robot.q_initial
-    trajectory = make_trajectory(config, robot, q0)
+    trajectory = _trajectory(robot, section)
     space = robot.operational_space
-    orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
-    if not space.has_orientation:
-        orientation = False
+    orientation = space.tracking_orientation
     damping = DRY_RUN_DAMPING
     w_inv = np.ones(robot.n)
     q = q0.copy()
@@ -225,10 +228,7 @@ def dry_run_path(robot: CableRobot, section: dict, size: float, samples: int = 4
             q = q + step + null_space_projector(J, w_inv, damping) @ (q0 - q)
         x, R = robot.operational_frame(q)
         miss = tracking_error(x, R, x_d, orientation)[space.position_rows]
-        try:
-            a = minimum_norm_actuation(robot, q)
-        except CableGeometryError:  # a cable's geometry undefined at q: not a pose to hold
-            a = None
+        a = holding_actuation(robot, q)
         if np.linalg.norm(miss) > 0.25 * TRACKING_GOAL * size or a is None:
             return float(t), held
         held.append((q.copy(), a))

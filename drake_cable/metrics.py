@@ -29,7 +29,7 @@ def tracking_errors(robot, x: np.ndarray, x_d: np.ndarray, rotations: np.ndarray
     space = robot.operational_space
     if not space.has_orientation:
         return x_d - x
-    orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
+    orientation = space.tracking_orientation
     return np.array([tracking_error(x[k], rotations[k], x_d[k], orientation) for k in range(len(x))])
 
 

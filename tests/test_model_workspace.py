@@ -6,7 +6,7 @@ import yaml
 
 import drake_cable as dc
 from drake_cable.errors import CableGeometryError
-from drake_cable.model import workspace as workspace_module
+from drake_cable.model import statics as statics_module
 from drake_cable.model.loader import parse_spec
 from drake_cable.model.model_library import resolve_model_path
 from drake_cable.model.statics import minimum_norm_actuation
@@ -78,7 +78,7 @@ def test_an_undefined_cable_geometry_counts_as_not_held(robots, monkeypatch):
     def undefined(robot, q):
         raise CableGeometryError("bmarm: cables[0]: undefined")
 
-    monkeypatch.setattr(workspace_module, "minimum_norm_actuation", undefined)
+    monkeypatch.setattr(statics_module, "minimum_norm_actuation", undefined)
     assert not is_statically_held(robot, robot.q_initial)
 
 

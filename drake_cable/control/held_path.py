@@ -16,7 +16,7 @@ actuation stays from its bounds) made as large as the step ρ [rad or m] from th
 sample's pose allows, e the tracking error of the operational space's tracked rows
 (:func:`~drake_cable.control.tracking.tracking_error`). Solved by SciPy's SLSQP from the
 previous sample's solution; each sample's pose is accepted only when, checked independently,
-it reaches x_d within the tolerance and :func:`~drake_cable.model.statics.minimum_norm_actuation`
+it reaches x_d within the tolerance and :func:`~drake_cable.model.statics.holding_actuation`
 holds it. The result is the rows [t, q] of a posture path
 (``controller.null_space.posture_path``) that the controller's null-space term then follows.
 """
@@ -31,7 +31,7 @@ from scipy.optimize import linprog, minimize
 from drake_cable.control.tracking import tracking_error
 from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
-from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.model.statics import holding_actuation
 
 __all__ = ["MARGIN_CAP", "HeldPath", "plan_held_path", "tension_margin"]
 
@@ -94,22 +94,6 @@ def tension_margin(robot: CableRobot, q) -> float:
     return float(-result.fun) if result.status == 0 else -np.inf
 
 
-def _holding_actuation(robot: CableRobot, q):
-    """:func:`~drake_cable.model.statics.minimum_norm_actuation`, None where a cable's geometry is undefined."""
-    try:
-        return minimum_norm_actuation(robot, q)
-    except CableGeometryError:
-        return None
-
-
-def _orientation(robot: CableRobot):
-    """The ``orientation`` argument of tracking_error for the robot's operational space."""
-    space = robot.operational_space
-    if not space.has_orientation:
-        return False
-    return True if space.is_pose else (space.orientation_rows, space.orientation_axes)
-
-
 def plan_held_path(
     robot: CableRobot, trajectory, tolerance: float, samples: int = 40, step: float = 0.1
 ) -> HeldPath:
@@ -121,19 +105,18 @@ def plan_held_path(
     q0 = np.asarray(robot.q_initial, dtype=float)
     a_min, a_max = robot.actuation_bounds()
     m = len(a_min)
-    orientation = _orientation(robot)
+    orientation = robot.operational_space.tracking_orientation
     rows = robot.operational_space.position_rows
-    a0 = _holding_actuation(robot, q0)
+    a0 = holding_actuation(robot, q0)
     if a0 is None:
         return HeldPath(
             np.zeros(1), q0[None], np.array([tension_margin(robot, q0)]), 0.0, "no tensions hold q_initial"
         )
     scale = max(float(np.max(np.abs(robot.gravity(q0)))), 1e-9)  # the EoM rows made O(1)
-    lower = np.concatenate([np.where(np.isfinite(robot.q_min), robot.q_min, -np.inf), a_min, [-np.inf]])
-    upper = np.concatenate([np.where(np.isfinite(robot.q_max), robot.q_max, np.inf), a_max, [MARGIN_CAP]])
+    lower = np.concatenate([robot.q_min, a_min, [-np.inf]])
+    upper = np.concatenate([robot.q_max, a_max, [MARGIN_CAP]])
     bounds = [
-        (None if not np.isfinite(lo) else lo, None if not np.isfinite(hi) else hi)
-        for lo, hi in zip(lower, upper)
+        (lo if np.isfinite(lo) else None, hi if np.isfinite(hi) else None) for lo, hi in zip(lower, upper)
     ]
     z = np.concatenate([q0, a0, [tension_margin(robot, q0)]])
     times, postures, margins = [0.0], [q0.copy()], [z[-1]]
@@ -216,7 +199,7 @@ def plan_held_path(
             reason = f"the reference is not reached (miss {miss:.3g} m > {tolerance:.3g} m)"
         elif np.linalg.norm(q - q_prev) > step * (1.0 + 1e-6) + 1e-12:
             reason = "no pose within the step reaches the reference"
-        elif _holding_actuation(robot, q) is None:
+        elif holding_actuation(robot, q) is None:
             reason = "no pose within the step that reaches the reference is held by tensions within bounds"
         if reason:
             return HeldPath(np.array(times), np.array(postures), np.array(margins), float(t), reason)

@@ -193,7 +193,7 @@ class NullSpaceDamping:
     ):
         n = robot.n
         chosen = settings.posture if settings.posture is not None else posture
-        #: (times (k,), postures (k, n), rates (k, n)) of ``settings.posture_path``, else None
+        #: (times (k,), postures (k, n), rates (k − 1, n)) of ``settings.posture_path``, else None
         self.path = None
         if settings.posture_path is not None:
             rows = np.asarray(settings.posture_path, dtype=float)
@@ -252,19 +252,12 @@ class NullSpaceDamping:
         """The term at this tick (J, q, q̇ from ``terms``; ``t`` [s] the tick's time, used by a
         posture path only)."""
         s = self.settings
-        if self.path is not None:
+        q_P, v = self.posture, terms.v
+        if self.path is not None:  # the target follows the moving posture and its rate
             q_P, v_P = self.posture_at(t)
-            if self.gains is None:
-                target = posture_acceleration(
-                    terms.q, terms.v - v_P, q_P, s.damping, s.stiffness, self.period
-                )
-            else:
-                self.gains = self._held_gains(np.asarray(terms.q, dtype=float)) or self.gains
-                K_d, K_p = self.gains
-                full = (1.0 + s.weight) / s.weight
-                target = -full * (K_d @ (np.asarray(terms.v) - v_P) + K_p @ (np.asarray(terms.q) - q_P))
-        elif self.gains is None:
-            target = posture_acceleration(terms.q, terms.v, self.posture, s.damping, s.stiffness, self.period)
+            v = terms.v - v_P
+        if self.gains is None:
+            target = posture_acceleration(terms.q, v, q_P, s.damping, s.stiffness, self.period)
         else:
             # the modes move with the pose and its tensions: linearised again at every tick (a
             # refresh every 2 ticks already lets 8S_neck's modes run away at 100 Hz)
@@ -273,7 +266,7 @@ class NullSpaceDamping:
             # the cost meets γ/(1 + γ) of the target in the self-motion (module docstring):
             # scaled up, the self-motion gets the whole correction the gains are designed for
             full = (1.0 + s.weight) / s.weight
-            target = -full * (K_d @ np.asarray(terms.v) + K_p @ (np.asarray(terms.q) - self.posture))
+            target = -full * (K_d @ np.asarray(v) + K_p @ (np.asarray(terms.q) - q_P))
         return NullSpaceCost(
             name=self.name,
             weight=s.weight,

@@ -99,7 +99,7 @@ class ReactiveLaw:
         space = robot.operational_space
         self.pose = space.is_pose
         # the orientation rows, as commanded_acceleration takes them (True: the pose layout)
-        self.orientation = True if space.is_pose else (space.orientation_rows, space.orientation_axes)
+        self.orientation = space.tracking_orientation
         self.kp = _gains(settings.kp, r, "kp")
         self.kd = _gains(settings.kd, r, "kd")
         rows = space.orientation_rows

@@ -4,8 +4,8 @@ of the cable force system, free of Drake and of the project's other layers.
 Every module here imports only numpy, numba, math and other modules of this package. They are
 compiled ahead, at install time, by ``drake-cable compile`` (short runs that reach every kernel
 family, into numba's cache); :mod:`~drake_cable.kernels.cache` drops that cache when any source
-of the package changed, since numba only notices a change of a kernel's own file. The callers (the robot model, the control tick, the LeafSystems) own the
-data and pass preallocated arrays; the kernels write into them, so one tick makes a handful of
+of the package changed, since numba only notices a change of a kernel's own file. The callers
+(the robot model, the control tick, the LeafSystems) own the data and pass preallocated arrays; the kernels write into them, so one tick makes a handful of
 compiled calls and allocates little.
 
 Modules: :mod:`~drake_cable.kernels.kinematics` (joint tree, point Jacobians and biases),

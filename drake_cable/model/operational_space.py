@@ -39,6 +39,9 @@ class OperationalSpace:
             (ω_y), 2 yaw (ω_z).
         has_orientation: whether x has orientation rows.
         is_pose: the full pose [p_x, p_y, p_z, roll, pitch, yaw] of one point (r = 6).
+        tracking_orientation: the ``orientation`` argument of
+            :func:`~drake_cable.control.tracking.tracking_error` for this space: True for a pose,
+            else (orientation_rows, orientation_axes) (no rows: no orientation error).
         labels: one label per row (``x`` or ``points[1].x``; ``roll``, ``pitch``, ``yaw``).
         error_labels: one label per row of the tracking error (``rot_x``, ``rot_y``, ``rot_z``
             for the rotation-vector rows).
@@ -56,6 +59,7 @@ class OperationalSpace:
         self.orientation_axes = np.array([ANGLES.index(a) for a in spec.angles], dtype=int)
         self.has_orientation = bool(spec.angles)
         self.is_pose = spec.type == "pose" and len(spec.points[0].axes) == 3 and len(spec.angles) == 3
+        self.tracking_orientation = True if self.is_pose else (self.orientation_rows, self.orientation_axes)
         self._all_axes = len(spec.points) == 1 and spec.points[0].axes == "xyz" and not spec.angles
         many = len(spec.points) > 1
         self.labels = [

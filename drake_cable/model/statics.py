@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.solvers import ClarabelSolver, MathematicalProgram
 
+from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
 
 
@@ -26,6 +27,15 @@ def minimum_norm_actuation(robot: CableRobot, q) -> np.ndarray | None:
     if not result.is_success():
         return None
     return result.GetSolution(a)
+
+
+def holding_actuation(robot: CableRobot, q) -> np.ndarray | None:
+    """:func:`minimum_norm_actuation`, also None where a cable's geometry is undefined at q (a
+    pose no cable can act on is not held): the check for poses a search visits."""
+    try:
+        return minimum_norm_actuation(robot, q)
+    except CableGeometryError:
+        return None
 
 
 def static_imbalance(robot: CableRobot, q) -> float:

@@ -25,9 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_cable.errors import CableGeometryError
 from drake_cable.model.robot import CableRobot
-from drake_cable.model.statics import minimum_norm_actuation
+from drake_cable.model.statics import holding_actuation
 
 __all__ = ["Workspace", "estimate_workspace", "is_statically_held", "movable_axes"]
 
@@ -79,12 +78,9 @@ def sampling_limits(robot: CableRobot) -> tuple[np.ndarray, np.ndarray]:
 
 def is_statically_held(robot: CableRobot, q) -> bool:
     """Whether actuation within its bounds holds q at rest (B(q) a = G(q),
-    :func:`~drake_cable.model.statics.minimum_norm_actuation`); False where the cable geometry
+    :func:`~drake_cable.model.statics.holding_actuation`); False where the cable geometry
     is undefined at q."""
-    try:
-        return minimum_norm_actuation(robot, q) is not None
-    except CableGeometryError:
-        return False
+    return holding_actuation(robot, q) is not None
 
 
 def sample_poses(robot: CableRobot, samples: int = 200, seed: int = 0, steps: int = 8) -> list[np.ndarray]:

@@ -100,16 +100,12 @@ def parse_plane(plane) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """World unit vectors (u, w, n = u × w) of a plane: a string of two world axes such as
     ``"xz"`` (n = −ŷ), or two world vectors ``[u, w]`` (any length, not parallel): u along the
     first, w the second made orthogonal to it (Gram-Schmidt), n = u × w."""
-    if isinstance(plane, str):
-        if len(plane) != 2 or plane[0] == plane[1] or not set(plane) <= set("xyz"):
-            raise TrajectoryError(
-                f"plane must be two distinct letters of 'x', 'y', 'z' (e.g. 'xz'), got {plane!r}"
-            )
-        u, w = _AXES[plane[0]], _AXES[plane[1]]
-        return u.copy(), w.copy(), np.cross(u, w)
     reason = plane_problem(plane)
     if reason:
         raise TrajectoryError(f"plane {reason}")
+    if isinstance(plane, str):
+        u, w = _AXES[plane[0]], _AXES[plane[1]]
+        return u.copy(), w.copy(), np.cross(u, w)
     a, b = (np.asarray(v, dtype=float) for v in plane)
     u = a / np.linalg.norm(a)
     w = b - (b @ u) * u
