@@ -136,6 +136,16 @@ def _cmd_bench(args) -> int:
         )
         print(bench.format_growth(bench.summarize_growth(rows), title))
         return 0
+    if args.what == "integration":
+        schemes = bench.DEFAULT_SCHEMES[:1] if args.quick else bench.DEFAULT_SCHEMES
+        names = [args.scenario] if args.scenario else None
+        rows = bench.bench_integration(names, schemes, duration=args.duration)
+        title = (
+            "integration error of the closed loop against RK3 at 0.25 ms (fixed steps), tick by tick; "
+            f"loop-speed figure {bench.loop_speed_figure():.2f} s"
+        )
+        print(bench.format_table(rows, title, ""))
+        return 0
     if args.what == "controller":
         repeats = args.repeats or 3
         loop_before = bench.loop_speed_figure()

@@ -120,7 +120,9 @@ def build_parser(
     p.set_defaults(func=commands["study"])
 
     p = sub.add_parser("bench", help="benchmarks (medians and p99s)")
-    p.add_argument("what", choices=["model", "controller", "ilc", "executors", "hardware", "growth"])
+    p.add_argument(
+        "what", choices=["model", "controller", "ilc", "executors", "hardware", "growth", "integration"]
+    )
     p.add_argument(
         "--repeats",
         type=positive_count,
@@ -130,10 +132,13 @@ def build_parser(
     p.add_argument(
         "--duration",
         type=positive_number,
-        help="controller, ilc, executors, hardware: shorten the runs; growth: each run's length (default 2) [s]",
+        help="controller, ilc, executors, hardware, integration: shorten the runs; growth: each run's length "
+        "(default 2) [s]",
     )
     p.add_argument(
-        "--scenario", help="executors: a scenario with an ilc section (default spiderarm_rose_ilc)"
+        "--scenario",
+        help="executors: a scenario with an ilc section (default spiderarm_rose_ilc); integration: one "
+        "scenario (default: the three of bench controller)",
     )
     p.add_argument(
         "--scheduler", help="executors: Dask on an existing scheduler (default: a private local cluster)"
@@ -141,7 +146,11 @@ def build_parser(
     p.add_argument(
         "--helix-10s", action="store_true", help="hardware: the 10 s helix of bmarm_helix_ilc's pace"
     )
-    p.add_argument("--quick", action="store_true", help="growth: two sizes per sweep (a smoke run)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="growth: two sizes per sweep; integration: the scenarios' own scheme only (smoke runs)",
+    )
     p.add_argument(
         "--avoidance",
         action="store_true",

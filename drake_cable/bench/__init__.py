@@ -10,6 +10,8 @@ ratios the performance goals are stated in, each measured within one run of one 
   executors, with the per-rollout overhead of each;
 * :mod:`~drake_cable.bench.growth` — the tick minus its QP solve against n and m on synthetic
   chains (:mod:`~drake_cable.bench.growth_robots`), with fits;
+* :mod:`~drake_cable.bench.integration` — a run's integration error against RK3 at 0.25 ms, per
+  scheme and step, with the wall time of each;
 * :mod:`~drake_cable.bench.plant` — the bare plant, replaying a run's generalized forces;
 * :mod:`~drake_cable.bench.hardware` — the real-time hardware loop against the emulated arm.
 
@@ -21,11 +23,13 @@ from drake_cable.bench.executors import bench_executors
 from drake_cable.bench.growth import QUICK_SWEEPS, bench_growth, format_growth, summarize_growth
 from drake_cable.bench.hardware import bench_hardware
 from drake_cable.bench.ilc import bench_ilc, bench_ilc_against
+from drake_cable.bench.integration import DEFAULT_SCHEMES, bench_integration
 from drake_cable.bench.model import ROBOTS, bench_model
 from drake_cable.bench.timing import format_table, loop_speed_figure, stats_us, time_calls
 
 __all__ = [
     "CONTROLLER_SCENARIOS",
+    "DEFAULT_SCHEMES",
     "QUICK_SWEEPS",
     "ROBOTS",
     "bench_controller",
@@ -33,6 +37,7 @@ __all__ = [
     "bench_growth",
     "bench_hardware",
     "bench_ilc",
+    "bench_integration",
     "bench_ilc_against",
     "bench_model",
     "format_growth",
