@@ -207,3 +207,34 @@ def test_avoiding_acceleration_forms():
     np.testing.assert_allclose(
         avoiding_acceleration(grad, v, 1.0, 0.01, "caspr"), avoiding_acceleration(grad, v, 1.0, 0.01)
     )
+
+
+def test_each_function_gives_the_dispatcher_s_result_on_any_workspace(robots):
+    """The avoidance functions call their kernels through compiled entry points bound to the
+    workspace they are evaluated on; a second workspace rebinds them, and every result is the
+    dispatcher's bit for bit."""
+    from drake_cable.kernels import avoidance as kernels
+
+    robot = robots["spiderarm"]
+    man = ManipulabilityAvoidance(robot, ManipulabilitySettings(), 0.01)
+    inter = InterferenceAvoidance(robot, InterferenceSettings(enabled=True, cable_bodies=["forearm"]), 0.01)
+    limits = JointLimitAvoidance(robot, JointLimitSettings(enabled=True), 0.01)
+    rng = np.random.default_rng(3)
+    first, second = robot.tick_workspace(), robot.tick_workspace()
+    for terms in (first, second, first):
+        q = robot.q_initial + 0.05 * rng.uniform(-1, 1, robot.n)
+        v = 0.1 * rng.uniform(-1, 1, robot.n)
+        robot.update_tick_terms(terms, list(q), v)  # any sequence: copied into the workspace
+        assert terms.q is not q and np.array_equal(terms.q, q) and np.array_equal(terms.v, v)
+        K, grad, qdd = kernels.manipulability(man._data, terms.buffers, terms.v, True)
+        got = man.evaluate(terms)
+        assert got.h == K and np.array_equal(got.gradient, grad) and np.array_equal(got.qdd, qdd)
+        h, _, weight, _, grad, qdd = kernels.interference(inter._data, terms.buffers, terms.v, True)
+        got = inter.evaluate(terms)
+        assert (got.h, got.weight) == (h, weight) and np.array_equal(got.qdd, qdd)
+        h, _, grad, qdd = kernels.joint_limits(
+            terms.q, terms.v, limits.coordinates, limits.q_min, limits.q_max, limits._k1, 0.01, False
+        )
+        got = limits.evaluate(terms)
+        assert got.h == h and np.array_equal(got.gradient, grad) and np.array_equal(got.qdd, qdd)
+    assert man._bound[0] is first.buffers  # rebound to the workspace of the last call

@@ -15,6 +15,7 @@ import numpy as np
 from drake_cable.config.controller import JointLimitSettings
 from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
 from drake_cable.kernels import avoidance as kernels
+from drake_cable.kernels.entry import compiled_entry
 
 
 class JointLimitAvoidance:
@@ -38,6 +39,7 @@ class JointLimitAvoidance:
         self._caspr = form == "caspr"
         self._k1 = float(settings.k1)
         self.period = float(period)
+        self._entry, self._bound = None, (None, None)
 
     def margin(self, q: np.ndarray) -> tuple[float, int, float]:
         """(h, worst coordinate, gradient sign) at q."""
@@ -47,9 +49,20 @@ class JointLimitAvoidance:
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick (∇h = ±e_j is always known)."""
         s = self.settings
-        h, j, grad, qdd = kernels.joint_limits(
-            terms.q, terms.v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
+        args = (
+            terms.q,
+            terms.v,
+            self.coordinates,
+            self.q_min,
+            self.q_max,
+            self._k1,
+            self.period,
+            self._caspr,
         )
+        if self._bound[0] is not terms.q or self._bound[1] is not terms.v:  # compiled entry, bound once
+            self._entry = compiled_entry(kernels.joint_limits, *args)
+            self._bound = (terms.q, terms.v)
+        h, j, grad, qdd = self._entry(*args)
         return AvoidanceResult(
             name=self.name,
             h=h,

@@ -44,6 +44,7 @@ from drake_cable.control.manipulability import ManipulabilityAvoidance
 from drake_cable.control.null_space import NullSpaceDamping
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
+from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.qp import all_finite
 from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track, tracking_data
 
@@ -165,6 +166,24 @@ class ReactiveLaw:
             self.pinv_damping,
         )
         self._no_rotation = np.eye(3)
+        # the tick's inputs as the kernels take them: the law's own arrays (copied into at every
+        # tick), so that the tracking kernel runs through its compiled entry point (no numba
+        # dispatch per tick, see drake_cable.kernels.entry)
+        self._reference = np.zeros(3 * r)
+        self._d = np.zeros(robot.n)
+        terms = self.terms
+        self._rotation = self._no_rotation if terms.R is None else terms.R
+        self._track = compiled_entry(
+            track,
+            self._tracking,
+            terms.x,
+            self._rotation,
+            terms.J,
+            terms.Jdot_v,
+            terms.v,
+            self._reference,
+            self._d,
+        )
 
     def step(
         self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray, t: float = 0.0
@@ -181,22 +200,16 @@ class ReactiveLaw:
         if not (all_finite(q) and all_finite(v) and all_finite(reference)):
             return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
-        d = np.ascontiguousarray(theta[:n])
+        np.copyto(self._d, theta[:n])
+        np.copyto(self._reference, reference)
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
         terms = robot.update_tick_terms(self.terms, q, v)
-        if not (np.all(np.isfinite(terms.L)) and np.all(np.isfinite(terms.lengths))):
+        if not (all_finite(terms.L.reshape(-1)) and all_finite(terms.lengths)):
             self.last_failure = robot.geometry_problem(q) or "non-finite cable lengths or Jacobian"
             return self._failed(GEOMETRY, self.last_failure, diag, t0, nz, [])
-        err_p, err_o = track(
-            self._tracking,
-            terms.x,
-            self._no_rotation if terms.R is None else terms.R,
-            terms.J,
-            terms.Jdot_v,
-            v,
-            reference,
-            d,
+        err_p, err_o = self._track(
+            self._tracking, terms.x, self._rotation, terms.J, terms.Jdot_v, terms.v, self._reference, self._d
         )
         diag[_TRACKING_ERROR] = err_p
         diag[_ORIENTATION_ERROR] = err_o

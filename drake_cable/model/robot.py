@@ -25,6 +25,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from drake_cable.errors import CableGeometryError
 from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
 from drake_cable.kernels.cables import cable_generalized_forces_at
+from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.kinematics import body_poses, joint_kinematics, point_jacobian
 from drake_cable.kernels.tick import TICK_BUFFER_FIELDS, TickBuffers, TickStatic, tick_kinematics
 from drake_cable.model.cable_tables import build_cable_tables
@@ -367,9 +368,11 @@ class CableRobot:
             "point": np.zeros(3),
             "angles": np.zeros(3),
         }
+        q, v = np.zeros(n), np.zeros(n)
+        buffers = TickBuffers(*(arrays[name] for name in TICK_BUFFER_FIELDS))
         return TickTerms(
-            q=np.zeros(n),
-            v=np.zeros(n),
+            q=q,
+            v=v,
             M=np.zeros((n, n)),
             C=np.zeros(n),
             G=np.zeros(n),
@@ -387,17 +390,19 @@ class CableRobot:
             link_segments=arrays["link_segments"],
             joint_axes=arrays["joint_axes"],
             joint_points=arrays["joint_points"],
-            buffers=TickBuffers(*(arrays[name] for name in TICK_BUFFER_FIELDS)),
+            buffers=buffers,
             x_drake=arrays["x_drake"],
+            kinematics=compiled_entry(tick_kinematics, self._tick_static, buffers, q, v),
         )
 
     def update_tick_terms(self, terms: TickTerms, q: np.ndarray, v: np.ndarray) -> TickTerms:
         """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
         it: one compiled call for the kinematics, then M, C, G from one plant context update.
-        ``q`` and ``v`` must be float arrays of shape (n,) (no checks: the control tick's path)."""
-        terms.q = q
-        terms.v = v
-        tick_kinematics(self._tick_static, terms.buffers, q, v)
+        ``q`` and ``v`` (n,) are copied into the workspace's own ``terms.q``, ``terms.v`` (the
+        control tick's path: no other checks)."""
+        np.copyto(terms.q, q)
+        np.copyto(terms.v, v)
+        terms.kinematics(self._tick_static, terms.buffers, terms.q, terms.v)
         ctx = self._ctx
         plant = self.plant
         plant.SetPositionsAndVelocities(ctx, terms.x_drake)

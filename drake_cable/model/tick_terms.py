@@ -31,6 +31,11 @@ class TickTerms:
         buffers: the same arrays (and scratch) bundled for the compiled tick
             (:data:`drake_cable.kernels.tick.TickBuffers`); x_drake: (2n,) the state in
             Drake's order, as last set on the robot's plant context.
+        kinematics: the compiled entry point of :func:`drake_cable.kernels.tick.tick_kinematics`
+            for this workspace's own ``buffers``, ``q`` and ``v`` (no numba dispatch per tick;
+            see :mod:`drake_cable.kernels.entry`). ``q`` and ``v`` are the workspace's arrays:
+            :meth:`~drake_cable.model.robot.CableRobot.update_tick_terms` copies into them, so
+            their types never change and the compiled entry points bound to them stay valid.
     """
 
     q: np.ndarray
@@ -54,3 +59,4 @@ class TickTerms:
     joint_points: np.ndarray
     buffers: object = field(default=None, repr=False, compare=False)
     x_drake: np.ndarray | None = field(default=None, repr=False, compare=False)
+    kinematics: object = field(default=None, repr=False, compare=False)
