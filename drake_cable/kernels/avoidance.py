@@ -79,11 +79,21 @@ def dexterity_and_gradient(L_c, dL_c, rows):
     nq = dL_c.shape[0]
     grad = np.zeros(nq)
     U, sv, Vt = np.linalg.svd(L_c, full_matrices=False)
-    if not sv[0] > 0.0 or sv[-1] <= 1e-12 * sv[0]:
+    k = sv.shape[0]  # min(m, c)
+    s0, sk = sv[0], sv[k - 1]
+    if not s0 > 0.0 or sk <= 1e-12 * s0:
         return 0.0, grad
-    ones = np.ones(m)
-    n = ones - U @ (U.T @ ones)
-    norm = math.sqrt(np.sum(n * n))
+    Ut1 = np.zeros(k)  # Uᵀ 1
+    for i in range(m):
+        for l in range(k):
+            Ut1[l] += U[i, l]
+    n = np.ones(m)  # n = (I − UUᵀ) 1
+    norm = 0.0
+    for i in range(m):
+        for l in range(k):
+            n[i] -= U[i, l] * Ut1[l]
+        norm += n[i] * n[i]
+    norm = math.sqrt(norm)
     if norm < 1e-12:
         return 0.0, grad
     nh = n / norm
@@ -91,24 +101,64 @@ def dexterity_and_gradient(L_c, dL_c, rows):
     eta = nh[i_star]
     g = eta / math.sqrt(eta * eta + 1.0)
     dg = 1.0 / (eta * eta + 1.0) ** 1.5
-    ratio = sv[-1] / sv[0]
+    ratio = sk / s0
     scale = math.sqrt(m + 1)
     K = ratio * scale * g
-    y = Vt.T @ ((U.T @ ones) / sv)  # L⁺ 1
-    W = U / sv  # L⁺ᵀ = U Σ⁻¹ Vᵀ, applied as W @ (Vt @ x)
-    u1, v1 = U[:, 0].copy(), Vt[0].copy()
-    uc, vc = U[:, -1].copy(), Vt[-1].copy()
+    y = np.zeros(c)  # y = L⁺ 1 = V Σ⁻¹ Uᵀ 1
+    for l in range(k):
+        w = Ut1[l] / sv[l]
+        for col in range(c):
+            y[col] += Vt[l, col] * w
+    Ly = np.empty(m)
+    Uta = np.empty(k)
+    Vw = np.empty(k)
+    dLtn = np.empty(c)
     for j in rows:
         dL = dL_c[j]
-        d_max = u1 @ (dL @ v1)
-        d_min = uc @ (dL @ vc)
-        a = dL @ y
-        a = a - U @ (U.T @ a)  # (I − P) dL L⁺ 1
-        b = W @ (Vt @ (dL.T @ n))  # L⁺ᵀ dLᵀ (I − P) 1
-        dn = -(a + b)
-        dnh = (dn - nh * (nh @ dn)) / norm
-        d_ratio = d_min / sv[0] - sv[-1] * d_max / (sv[0] * sv[0])
-        grad[j] = scale * (d_ratio * g + ratio * dg * dnh[i_star])
+        d_max = 0.0  # u₁ᵀ dL v₁ and u_kᵀ dL v_k
+        d_min = 0.0
+        for i in range(m):
+            r1 = 0.0
+            rk = 0.0
+            ry = 0.0
+            for col in range(c):
+                r1 += dL[i, col] * Vt[0, col]
+                rk += dL[i, col] * Vt[k - 1, col]
+                ry += dL[i, col] * y[col]
+            d_max += U[i, 0] * r1
+            d_min += U[i, k - 1] * rk
+            Ly[i] = ry  # dL L⁺ 1
+        for l in range(k):  # Uᵀ (dL L⁺ 1)
+            acc = 0.0
+            for i in range(m):
+                acc += U[i, l] * Ly[i]
+            Uta[l] = acc
+        for col in range(c):  # dLᵀ n
+            acc = 0.0
+            for i in range(m):
+                acc += dL[i, col] * n[i]
+            dLtn[col] = acc
+        for l in range(k):  # Σ⁻¹ Vᵀ (dLᵀ n)
+            acc = 0.0
+            for col in range(c):
+                acc += Vt[l, col] * dLtn[col]
+            Vw[l] = acc / sv[l]
+        # dn = −(a + b): a = (I − UUᵀ) dL L⁺ 1, b = L⁺ᵀ dLᵀ (I − P) 1 = U Σ⁻¹ Vᵀ dLᵀ n
+        along = 0.0  # n̂ · dn
+        dn_star = 0.0
+        for i in range(m):
+            a_i = Ly[i]
+            b_i = 0.0
+            for l in range(k):
+                a_i -= U[i, l] * Uta[l]
+                b_i += U[i, l] * Vw[l]
+            dn = -(a_i + b_i)
+            along += nh[i] * dn
+            if i == i_star:
+                dn_star = dn
+        dnh = (dn_star - eta * along) / norm  # the i*-th entry of (dn − n̂ (n̂·dn)) / ‖n‖
+        d_ratio = d_min / s0 - sk * d_max / (s0 * s0)
+        grad[j] = scale * (d_ratio * g + ratio * dg * dnh)
     return K, grad
 
 
@@ -307,7 +357,10 @@ def _attachment_jacobian_into(
     else:
         nxt = slot_next[index]
         dA = pulley_exit_jacobian(slot_F[index], slot_axis[index], slot_radius[index], points[nxt])
-        J[:] = dA @ point_jacobians[nxt]
+        Jb = point_jacobians[nxt]
+        for r in range(3):  # J = (∂A/∂B) J_B
+            for k in range(J.shape[1]):
+                J[r, k] = dA[r, 0] * Jb[0, k] + dA[r, 1] * Jb[1, k] + dA[r, 2] * Jb[2, k]
 
 
 @njit(cache=True)
@@ -363,11 +416,13 @@ def pair_gradient(idata, tb, index, s, t):
     d0 = P[0, 0] + s * (P[1, 0] - P[0, 0]) - (Q[0, 0] + t * (Q[1, 0] - Q[0, 0]))
     d1 = P[0, 1] + s * (P[1, 1] - P[0, 1]) - (Q[0, 1] + t * (Q[1, 1] - Q[0, 1]))
     d2 = P[0, 2] + s * (P[1, 2] - P[0, 2]) - (Q[0, 2] + t * (Q[1, 2] - Q[0, 2]))
-    d = np.array([d0, d1, d2])
-    dist = math.sqrt(np.dot(d, d))
+    dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if dist < 1e-12:
         return grad
-    return (d / dist) @ (Jp - Jq)  # the same BLAS products as before the kernels moved
+    n0, n1, n2 = d0 / dist, d1 / dist, d2 / dist
+    for k in range(n):  # ∇δ = n̂ᵀ (J_p − J_q)
+        grad[k] = n0 * (Jp[0, k] - Jq[0, k]) + n1 * (Jp[1, k] - Jq[1, k]) + n2 * (Jp[2, k] - Jq[2, k])
+    return grad
 
 
 @njit(cache=True)

@@ -119,7 +119,10 @@ def cable_jacobian_derivative_columns(
         if point_kind[i] == PULLEY_POINT:
             nxt = pulley_next[i]
             dA = pulley_exit_jacobian(pulley_F[i], pulley_axis[i], pulley_R[i], points[nxt])
-            motion[i] = dA @ point_jacobians[nxt]
+            Jb = point_jacobians[nxt]
+            for r in range(3):  # motion_i = (∂A/∂B) J_B
+                for k in range(n):
+                    motion[i, r, k] = dA[r, 0] * Jb[0, k] + dA[r, 1] * Jb[1, k] + dA[r, 2] * Jb[2, k]
     D = np.zeros((n, m, nc))
     ua = np.empty((n, 3))  # u × a_k
     for s in range(seg_start.shape[0]):

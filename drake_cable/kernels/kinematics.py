@@ -241,7 +241,9 @@ def segment_points_into(R, p, body_joint, local_segments, out):
     for i in range(body_joint.shape[0]):
         j = body_joint[i]
         for e in range(2):
-            out[i, e] = R[j] @ local_segments[i, e] + p[j]  # the same BLAS product as before
+            x = local_segments[i, e]
+            for r in range(3):  # R_j x + p_j
+                out[i, e, r] = R[j, r, 0] * x[0] + R[j, r, 1] * x[1] + R[j, r, 2] * x[2] + p[j, r]
 
 
 @njit(cache=True)

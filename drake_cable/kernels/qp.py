@@ -113,7 +113,15 @@ def solution_check(A_eq, b_eq, z):
     for i in range(z.shape[0]):
         if not np.isfinite(z[i]):
             return False, np.nan
-    return True, np.max(np.abs(A_eq @ z - b_eq))
+    worst = 0.0
+    for i in range(A_eq.shape[0]):  # max |A_eq z − b_eq|
+        acc = 0.0
+        for j in range(A_eq.shape[1]):
+            acc += A_eq[i, j] * z[j]
+        gap = abs(acc - b_eq[i])
+        if gap > worst or gap != gap:  # NaN propagates, as np.max does
+            worst = gap
+    return True, worst
 
 
 @njit(cache=True)

@@ -155,7 +155,8 @@ def tick_kinematics(st, out, q, v):
     for k in range(st.op_joint.shape[0]):
         j = st.op_joint[k]
         off = st.op_offset[k]
-        point[:] = R[j] @ off + p[j]  # the same BLAS product as before the workspace
+        for r in range(3):  # point = R_j off + p_j
+            point[r] = R[j, r, 0] * off[0] + R[j, r, 1] * off[1] + R[j, r, 2] * off[2] + p[j, r]
         point_jacobian_into(point, a, o, st.revolute, st.op_on_path[k], Jt)
         point_bias_into(Jt, v, a, st.revolute, st.op_on_path[k], st.ancestor_or_self, bias_t)
         while row < row_point.shape[0] and row_point[row] == k:
@@ -170,7 +171,10 @@ def tick_kinematics(st, out, q, v):
         R_op = out.R_op
         jo = st.orientation_joint
         if st.rotated:
-            R_op[:] = R[jo] @ st.orientation_rotation
+            Ro = st.orientation_rotation
+            for r in range(3):  # R_op = R_jo R_o
+                for c in range(3):
+                    R_op[r, c] = R[jo, r, 0] * Ro[0, c] + R[jo, r, 1] * Ro[1, c] + R[jo, r, 2] * Ro[2, c]
         else:
             R_op[:] = R[jo]
         Jw, bias_w, angles = out.Jw, out.bias_w, out.angles

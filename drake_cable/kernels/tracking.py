@@ -63,10 +63,27 @@ def tracking_data(kp, kd, mode, rows, axes, position_rows, w_inv, e, b, qdd_T, d
 
 
 @njit(cache=True)
+def weighted_gram(J, w_inv):
+    """(J W⁻¹ (r, n), G = J W⁻¹ Jᵀ (r, r)), W⁻¹ = diag(w_inv)."""
+    r, n = J.shape
+    JWi = np.empty((r, n))
+    for i in range(r):
+        for k in range(n):
+            JWi[i, k] = J[i, k] * w_inv[k]
+    G = np.empty((r, r))
+    for i in range(r):  # G = J W⁻¹ Jᵀ
+        for j in range(r):
+            acc = 0.0
+            for k in range(n):
+                acc += JWi[i, k] * J[j, k]
+            G[i, j] = acc
+    return JWi, G
+
+
+@njit(cache=True)
 def inverse_gram(J, w_inv):
     """(J W⁻¹, (J W⁻¹ Jᵀ)⁻¹): the inverse by Cholesky, a pseudo-inverse if J loses rank."""
-    JWi = J * w_inv
-    G = JWi @ J.T
+    JWi, G = weighted_gram(J, w_inv)
     r = G.shape[0]
     singular = False
     Lc = np.zeros((r, r))
@@ -86,16 +103,30 @@ def inverse_gram(J, w_inv):
             break
     if singular:
         return JWi, np.linalg.pinv(G, rcond=1e-12)
-    inv_L = np.linalg.inv(Lc)
-    return JWi, inv_L.T @ inv_L
+    inv_L = np.zeros((r, r))  # L⁻¹ (lower triangular), by forward substitution per column
+    for c in range(r):
+        inv_L[c, c] = 1.0 / Lc[c, c]
+        for i in range(c + 1, r):
+            acc = 0.0
+            for k in range(c, i):
+                acc += Lc[i, k] * inv_L[k, c]
+            inv_L[i, c] = -acc / Lc[i, i]
+    G_inv = np.empty((r, r))
+    for i in range(r):  # G⁻¹ = L⁻ᵀ L⁻¹
+        for j in range(i + 1):
+            acc = 0.0
+            for k in range(i, r):
+                acc += inv_L[k, i] * inv_L[k, j]
+            G_inv[i, j] = acc
+            G_inv[j, i] = acc
+    return JWi, G_inv
 
 
 @njit(cache=True)
 def damped_inverse_gram(J, w_inv, delta2):
     """(J W⁻¹, (J W⁻¹ Jᵀ + λ² I)⁻¹), λ² = δ² tr(J W⁻¹ Jᵀ)/r (a pseudo-inverse if that is
     singular): the damped least-squares inverse of :mod:`drake_cable.control.tracking`."""
-    JWi = J * w_inv
-    G = JWi @ J.T
+    JWi, G = weighted_gram(J, w_inv)
     r = G.shape[0]
     lam2 = delta2 * np.trace(G) / r
     for i in range(r):
@@ -111,11 +142,39 @@ def tracking_target(J, b, w_inv, d, delta2):
         JWi, G_inv = damped_inverse_gram(J, w_inv, delta2)
     else:
         JWi, G_inv = inverse_gram(J, w_inv)
-    Ginv = np.ascontiguousarray(G_inv)
-    JWt = np.ascontiguousarray(JWi.T)
-    base = JWt @ (Ginv @ b)
-    Dbase = d * base
-    return base + Dbase - JWt @ (Ginv @ (J @ Dbase))
+    r, n = J.shape
+    x = np.empty(r)
+    for i in range(r):  # x = G⁻¹ b
+        acc = 0.0
+        for j in range(r):
+            acc += G_inv[i, j] * b[j]
+        x[i] = acc
+    base = np.empty(n)
+    Dbase = np.empty(n)
+    for k in range(n):  # base = J_W⁺ b = (J W⁻¹)ᵀ x
+        acc = 0.0
+        for i in range(r):
+            acc += JWi[i, k] * x[i]
+        base[k] = acc
+        Dbase[k] = d[k] * acc
+    y = np.empty(r)
+    for i in range(r):  # y = J D base
+        acc = 0.0
+        for k in range(n):
+            acc += J[i, k] * Dbase[k]
+        y[i] = acc
+    for i in range(r):  # x = G⁻¹ y
+        acc = 0.0
+        for j in range(r):
+            acc += G_inv[i, j] * y[j]
+        x[i] = acc
+    out = np.empty(n)
+    for k in range(n):  # q̈_T = base + D base − (J W⁻¹)ᵀ x
+        acc = 0.0
+        for i in range(r):
+            acc += JWi[i, k] * x[i]
+        out[k] = base[k] + Dbase[k] - acc
+    return out
 
 
 @njit(cache=True)
@@ -145,18 +204,25 @@ def tracking_error_into(x, R, x_d, mode, rows, axes, e):
 def track(td, x, R, J, Jdot_v, v, reference, d):
     """One tick's tracking with the bundle ``td`` (:data:`TrackingData`): e, b = ẍ_d − J̇q̇ +
     K_d ė + K_p e and q̈_T into ``td.e``, ``td.b``, ``td.qdd_T``. Returns (‖e_p‖, ‖e_o‖) of the
-    position rows and the orientation rows (NaN without orientation rows). The products are
-    the same (BLAS) as before the bundles, so that the traces stay bit-identical."""
+    position rows and the orientation rows (NaN without orientation rows)."""
     r = td.kp.shape[0]
     e, b = td.e, td.b
     tracking_error_into(x, R, reference[:r], td.mode, td.rows, td.axes, e)
-    e_dot = reference[r : 2 * r] - J @ v
-    b[:] = reference[2 * r :] - Jdot_v + td.kd * e_dot + td.kp * e
+    n = v.shape[0]
+    for i in range(r):  # ė = ẋ_d − J q̇, b = ẍ_d − J̇q̇ + K_d ė + K_p e
+        Jv = 0.0
+        for k in range(n):
+            Jv += J[i, k] * v[k]
+        e_dot = reference[r + i] - Jv
+        b[i] = reference[2 * r + i] - Jdot_v[i] + td.kd[i] * e_dot + td.kp[i] * e[i]
     td.qdd_T[:] = tracking_target(J, b, td.w_inv, d, td.delta2)
-    ep = e[td.position_rows]
-    err_p = math.sqrt(np.dot(ep, ep))
+    err_p = 0.0  # ‖e_p‖², then ‖e_o‖²
+    for i in td.position_rows:
+        err_p += e[i] * e[i]
     err_o = np.nan
     if td.rows.shape[0] > 0:
-        eo = e[td.rows]
-        err_o = math.sqrt(np.dot(eo, eo))
-    return err_p, err_o
+        err_o = 0.0
+        for i in td.rows:
+            err_o += e[i] * e[i]
+        err_o = math.sqrt(err_o)
+    return math.sqrt(err_p), err_o
