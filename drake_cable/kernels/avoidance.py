@@ -20,6 +20,7 @@ from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_colu
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
 from drake_cable.kernels.kinematics import point_jacobian_into
 from drake_cable.kernels.segments import segment_distances_into
+from drake_cable.kernels.small_linalg import thin_svd
 from drake_cable.kernels.structs import define_struct, use_constructor
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
 
@@ -78,7 +79,7 @@ def dexterity_and_gradient(L_c, dL_c, rows):
     m, c = L_c.shape
     nq = dL_c.shape[0]
     grad = np.zeros(nq)
-    U, sv, Vt = np.linalg.svd(L_c, full_matrices=False)
+    U, sv, Vt = thin_svd(L_c)
     k = sv.shape[0]  # min(m, c)
     s0, sk = sv[0], sv[k - 1]
     if not s0 > 0.0 or sk <= 1e-12 * s0:

@@ -49,13 +49,14 @@ def pulley_exit_jacobian(F, a, R, B):
     """(3, 3) ∂A/∂B of a swivel pulley's leaving point, by central differences (h = 1e-6 m)."""
     J = np.empty((3, 3))
     h = 1e-6
+    Bh = np.empty(3)  # B ± h e_k, one perturbed copy reused
     for k in range(3):
-        Bp = B.copy()
-        Bm = B.copy()
-        Bp[k] += h
-        Bm[k] -= h
-        p0, p1, p2, _ = pulley_exit_point(F, a, R, Bp)
-        m0, m1, m2, _ = pulley_exit_point(F, a, R, Bm)
+        for r in range(3):
+            Bh[r] = B[r]
+        Bh[k] = B[k] + h
+        p0, p1, p2, _ = pulley_exit_point(F, a, R, Bh)
+        Bh[k] = B[k] - h
+        m0, m1, m2, _ = pulley_exit_point(F, a, R, Bh)
         J[0, k] = (p0 - m0) / (2.0 * h)
         J[1, k] = (p1 - m1) / (2.0 * h)
         J[2, k] = (p2 - m2) / (2.0 * h)
