@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 
-@dataclass
+@dataclass(slots=True)
 class AvoidanceResult:
     """One avoidance function evaluated at one tick.
 
@@ -105,7 +105,9 @@ def combine(results: list[AvoidanceResult], n: int, form: str = "paper") -> np.n
     no avoidance function)."""
     qdd = np.zeros(n)
     for r in results:
-        if r.weight > 0.0:
+        if r.weight == 1.0:  # 1.0 · q̈_a is q̈_a itself: no product
+            qdd += r.qdd
+        elif r.weight > 0.0:
             qdd += r.weight * r.qdd
     if form == "caspr":
         qdd /= n

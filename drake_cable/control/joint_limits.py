@@ -49,20 +49,14 @@ class JointLimitAvoidance:
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick (∇h = ±e_j is always known)."""
         s = self.settings
-        args = (
-            terms.q,
-            terms.v,
-            self.coordinates,
-            self.q_min,
-            self.q_max,
-            self._k1,
-            self.period,
-            self._caspr,
-        )
-        if self._bound[0] is not terms.q or self._bound[1] is not terms.v:  # compiled entry, bound once
+        q, v = terms.q, terms.v
+        if self._bound[0] is not q or self._bound[1] is not v:  # compiled entry, bound once
+            args = (q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr)
             self._entry = compiled_entry(kernels.joint_limits, *args)
-            self._bound = (terms.q, terms.v)
-        h, j, grad, qdd = self._entry(*args)
+            self._bound = (q, v)
+        h, j, grad, qdd = self._entry(
+            q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
+        )
         return AvoidanceResult(
             name=self.name,
             h=h,

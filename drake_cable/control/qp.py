@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.solvers import MathematicalProgram
 
+from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.qp import QPArrays, assemble, eom_residual, solution_check
 
 
@@ -81,6 +82,7 @@ class ReactiveQP:
             self._sense,
         )
         self._dense_qq = False  # the q̈ block holds off-diagonal entries from cost terms
+        self._daqp_views = {}
         # The program: built once, bindings kept and updated in place.
         self.program = MathematicalProgram()
         self.z = self.program.NewContinuousVariables(nz, "z")
@@ -116,10 +118,7 @@ class ReactiveQP:
                 self.hard_A[i] = row
                 self.hard_lower[i] = lower
             self.n_active = len(hard_rows)
-        n = self.n
-        if self._dense_qq:  # assemble writes only the diagonal of the q̈ block
-            self.H[:n, :n] = 0.0
-            self._dense_qq = False
+        self._clear_dense_block()
         assemble(
             self._arrays,
             M,
@@ -135,6 +134,51 @@ class ReactiveQP:
             W_a,
             self.n_active,
         )
+        self._add_costs(costs)
+
+    def bind(self, *, B, a_min, a_max, qdd_T, W_a) -> None:
+        """Fix the arrays of :meth:`update_bound` that the caller overwrites in place at every
+        tick (a tick's workspace and settings), so that ``assemble`` runs through its compiled
+        entry point (no numba dispatch per tick, see :mod:`drake_cable.kernels.entry`).
+        Arguments as for :meth:`update`."""
+        self._bound = (B, a_min, a_max, qdd_T, W_a)
+        self._assemble, self._m_order = None, None
+
+    def update_bound(self, M, C, G, qdd_A: np.ndarray, alpha: float, beta: float, costs=()) -> None:
+        """:meth:`update` with the arrays given to :meth:`bind` (their current values) and the
+        first ``n_active`` rows of ``hard_A`` as hard rows. M (n, n), C, G, q̈_A (n,): float
+        arrays, C, G and q̈_A contiguous (Drake's results and the tick's); M's memory order is
+        checked at every call (another order looks up the entry point for it)."""
+        self._clear_dense_block()
+        B, a_min, a_max, qdd_T, W_a = self._bound
+        order = (M.flags.c_contiguous, M.flags.f_contiguous)
+        if order != self._m_order:
+            example = (self._arrays, M, B, C, G, a_min, a_max, qdd_T, qdd_A, 0.0, 0.0, W_a, 0)
+            self._assemble, self._m_order = compiled_entry(assemble, *example), order
+        self._assemble(
+            self._arrays,
+            M,
+            B,
+            C,
+            G,
+            a_min,
+            a_max,
+            qdd_T,
+            qdd_A,
+            float(alpha),
+            float(beta),
+            W_a,
+            self.n_active,
+        )
+        self._add_costs(costs)
+
+    def _clear_dense_block(self) -> None:
+        if self._dense_qq:  # assemble writes only the diagonal of the q̈ block
+            self.H[: self.n, : self.n] = 0.0
+            self._dense_qq = False
+
+    def _add_costs(self, costs) -> None:
+        n = self.n
         for term in costs:  # after the paper's H and c, in the same order as before
             Hk = term.hessian()
             self.H[:n, :n] += Hk
@@ -145,9 +189,20 @@ class ReactiveQP:
     def daqp_arrays(self):
         """(H, f, A, upper, lower, sense) for ``daqp.solve``: simple bounds of z first, then the
         EoM rows (sense 5, equalities) and the active hard rows; infinities clipped to 1e30."""
-        rows = self.n + self.n_active
-        size = self.nz + rows
-        return self.H, self.c, self._A_daqp[:rows], self._upper[:size], self._lower[:size], self._sense[:size]
+        arrays = self._daqp_views.get(self.n_active)
+        if arrays is None:  # views of the stacked arrays, one set per number of active rows
+            rows = self.n + self.n_active
+            size = self.nz + rows
+            arrays = (
+                self.H,
+                self.c,
+                self._A_daqp[:rows],
+                self._upper[:size],
+                self._lower[:size],
+                self._sense[:size],
+            )
+            self._daqp_views[self.n_active] = arrays
+        return arrays
 
     def sync_program(self) -> MathematicalProgram:
         """Write the dense data into the program's bindings (in place) and return it."""

@@ -45,7 +45,7 @@ from drake_cable.control.null_space import NullSpaceDamping
 from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
 from drake_cable.kernels.entry import compiled_entry
-from drake_cable.kernels.qp import all_finite
+from drake_cable.kernels.qp import all_finite3
 from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track, tracking_data
 
 __all__ = ["ReactiveLaw", "StepResult"]
@@ -68,7 +68,7 @@ def _gains(values, r: int, name: str) -> np.ndarray:
     return arr
 
 
-@dataclass
+@dataclass(slots=True)
 class StepResult:
     """One tick's outcome: actuation a (m+p), q̈ (n), status, reason, diagnostics vector."""
 
@@ -184,6 +184,21 @@ class ReactiveLaw:
             self._reference,
             self._d,
         )
+        self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
+        self._bound_settings = None
+        self._bind_qp()
+
+    def _bind_qp(self) -> None:
+        """Bind the QP's assembly to the workspace and to the current bounds and weights (again
+        whenever ``a_min``, ``a_max`` or ``w_a`` were replaced: they are public attributes)."""
+        self.qp.bind(
+            B=self.terms.B,
+            a_min=self.a_min,
+            a_max=self.a_max,
+            qdd_T=self._qdd_T,
+            W_a=self.w_a,
+        )
+        self._bound_settings = (self.a_min, self.a_max, self.w_a)
 
     def step(
         self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray, t: float = 0.0
@@ -197,15 +212,18 @@ class ReactiveLaw:
         robot = self.robot
         diag = new_diagnostics()
         nz = robot.n + robot.m + robot.p
-        if not (all_finite(q) and all_finite(v) and all_finite(reference)):
+        terms = self.terms  # the inputs into the law's own arrays (fixed types for the kernels)
+        np.copyto(terms.q, q)
+        np.copyto(terms.v, v)
+        np.copyto(self._reference, reference)
+        if not self._inputs_finite(terms.q, terms.v, self._reference):
             return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
         np.copyto(self._d, theta[:n])
-        np.copyto(self._reference, reference)
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
-        terms = robot.update_tick_terms(self.terms, q, v)
-        if not (all_finite(terms.L.reshape(-1)) and all_finite(terms.lengths)):
+        robot.update_tick_terms(terms, None, None)
+        if not terms.cables_finite:
             self.last_failure = robot.geometry_problem(q) or "non-finite cable lengths or Jacobian"
             return self._failed(GEOMETRY, self.last_failure, diag, t0, nz, [])
         err_p, err_o = self._track(
@@ -215,7 +233,8 @@ class ReactiveLaw:
         diag[_ORIENTATION_ERROR] = err_o
         # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
         # needed for hard rows (each function decides), which saves the work.
-        results = [f.evaluate(terms, need_gradient=beta > 0.0) for f in self.avoidances]
+        need_gradient = beta > 0.0
+        results = [f.evaluate(terms, need_gradient) for f in self.avoidances]
         qp = self.qp
         k = 0
         for res in results:  # every term in the same form: its entries, its hard row
@@ -230,20 +249,10 @@ class ReactiveLaw:
         qdd_A = combine(results, n, self.form)
         costs = [term.evaluate(terms, t) for term in self.costs]
         diag[_HARD_ROWS] = k
-        qp.update(
-            M=terms.M,
-            B=terms.B,
-            C=terms.C,
-            G=terms.G,
-            a_min=self.a_min,
-            a_max=self.a_max,
-            qdd_T=self._qdd_T,
-            qdd_A=qdd_A,
-            alpha=alpha,
-            beta=beta,
-            W_a=self.w_a,
-            costs=costs,
-        )
+        bound = self._bound_settings
+        if bound[0] is not self.a_min or bound[1] is not self.a_max or bound[2] is not self.w_a:
+            self._bind_qp()
+        qp.update_bound(terms.M, terms.C, terms.G, qdd_A, alpha, beta, costs)
         sol = self.backend.solve(qp)
         diag[_SOLVER_FLAG] = sol.exit_flag
         diag[_SOLVE_TIME] = sol.solve_time

@@ -22,7 +22,7 @@ from drake_cable.control.diagnostics import FAILED, INFEASIBLE, OK
 from drake_cable.control.qp import ReactiveQP
 
 
-@dataclass
+@dataclass(slots=True)
 class QPSolution:
     """z (nz,) (NaN unless status is OK), status (OK / INFEASIBLE / FAILED), reason, solve
     time [s], iterations, and the backend's raw exit flag."""
@@ -57,7 +57,10 @@ class DaqpBackend:
     def solve(self, qp: ReactiveQP, warm_start: np.ndarray | None = None) -> QPSolution:
         H, f, A, upper, lower, sense = qp.daqp_arrays()
         t0 = time.perf_counter()
-        x, _, flag, info = self._solve(H, f, A, upper, lower, sense, **self._settings)
+        if self._settings:
+            x, _, flag, info = self._solve(H, f, A, upper, lower, sense, **self._settings)
+        else:
+            x, _, flag, info = self._solve(H, f, A, upper, lower, sense)
         elapsed = time.perf_counter() - t0
         if flag in (1, 2):
             return QPSolution(x, OK, "", elapsed, info["iterations"], flag)

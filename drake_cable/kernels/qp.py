@@ -131,6 +131,12 @@ def eom_residual(A_eq, b_eq, z):
 
 
 @njit(cache=True)
+def all_finite3(a, b, c):
+    """Whether every entry of the 1-D arrays a, b and c is finite (one call for a tick's inputs)."""
+    return all_finite(a) and all_finite(b) and all_finite(c)
+
+
+@njit(cache=True)
 def all_finite(x):
     """Whether every entry of the 1-D array x is finite."""
     for i in range(x.shape[0]):

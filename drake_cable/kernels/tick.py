@@ -12,6 +12,7 @@ is allocated.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from drake_cable.kernels.cables import ROUTING_ARGUMENTS, cable_geometry_into, cable_jacobian_rows_into
@@ -112,7 +113,8 @@ use_constructor(TickBuffers, _new_tick_buffers)
 def tick_kinematics(st, out, q, v):
     """Fill ``out`` (:data:`TickBuffers`) from (q, q̇) with the tables ``st``
     (:data:`TickStatic`); link segments only if ``out.link_segments`` has rows, the
-    orientation rows (and ``out.R_op``) only if ``st.angle_axes`` is not empty."""
+    orientation rows (and ``out.R_op``) only if ``st.angle_axes`` is not empty. Returns whether
+    the cable lengths and L are finite (the cable geometry is defined at q)."""
     n = q.shape[0]
     m = out.L.shape[0]
     R, p, a, o = out.R, out.p, out.joint_axes, out.joint_points
@@ -200,3 +202,10 @@ def tick_kinematics(st, out, q, v):
         xd[st.q_index[i]] = q[i]
     for i in range(st.v_index.shape[0]):
         xd[nq + st.v_index[i]] = v[i]
+    for c in range(m):  # the cable geometry is defined: finite lengths and L
+        if not np.isfinite(out.lengths[c]):
+            return False
+        for k in range(n):
+            if not np.isfinite(L[c, k]):
+                return False
+    return True

@@ -395,14 +395,16 @@ class CableRobot:
             kinematics=compiled_entry(tick_kinematics, self._tick_static, buffers, q, v),
         )
 
-    def update_tick_terms(self, terms: TickTerms, q: np.ndarray, v: np.ndarray) -> TickTerms:
+    def update_tick_terms(self, terms: TickTerms, q: np.ndarray | None, v: np.ndarray | None) -> TickTerms:
         """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
         it: one compiled call for the kinematics, then M, C, G from one plant context update.
-        ``q`` and ``v`` (n,) are copied into the workspace's own ``terms.q``, ``terms.v`` (the
-        control tick's path: no other checks)."""
-        np.copyto(terms.q, q)
-        np.copyto(terms.v, v)
-        terms.kinematics(self._tick_static, terms.buffers, terms.q, terms.v)
+        ``q`` and ``v`` (n,) are copied into the workspace's own ``terms.q``, ``terms.v`` (None:
+        they are there already; the control tick's path: no other checks)."""
+        if q is not None:
+            np.copyto(terms.q, q)
+        if v is not None:
+            np.copyto(terms.v, v)
+        terms.cables_finite = terms.kinematics(self._tick_static, terms.buffers, terms.q, terms.v)
         ctx = self._ctx
         plant = self.plant
         plant.SetPositionsAndVelocities(ctx, terms.x_drake)

@@ -36,6 +36,8 @@ class TickTerms:
             see :mod:`drake_cable.kernels.entry`). ``q`` and ``v`` are the workspace's arrays:
             :meth:`~drake_cable.model.robot.CableRobot.update_tick_terms` copies into them, so
             their types never change and the compiled entry points bound to them stay valid.
+        cables_finite: whether the cable lengths and L are finite (the cable geometry is
+            defined at q).
     """
 
     q: np.ndarray
@@ -60,3 +62,4 @@ class TickTerms:
     buffers: object = field(default=None, repr=False, compare=False)
     x_drake: np.ndarray | None = field(default=None, repr=False, compare=False)
     kinematics: object = field(default=None, repr=False, compare=False)
+    cables_finite: bool = True
