@@ -26,8 +26,9 @@ import numpy as np
 from tqdm import tqdm
 
 from drake_cable.closed_loop import CableRobotDiagram
-from drake_cable.control.diagnostics import DIAGNOSTIC_FIELDS, OK, ControllerDiagnostics
+from drake_cable.control.diagnostics import DIAGNOSTIC_FIELDS, FIELD, OK
 from drake_cable.errors import DrakeCableError
+from drake_cable.kernels.qp import all_finite
 from drake_cable.metrics import summarize, tracking_errors
 from drake_cable.realtime_session import HardwareSession
 from drake_cable.systems.estimator import EstimatorDiagnostics
@@ -59,19 +60,19 @@ def _check_tick(built: CableRobotDiagram, diagnostics: np.ndarray, q: np.ndarray
         est = EstimatorDiagnostics(estimator)
         if est.converged < 0.5:
             return f"state estimator did not converge (length residual {est.residual:.3g} m)"
-    diag = ControllerDiagnostics(diagnostics)
-    if diag.status != OK:
-        return f"controller: {built.controller.law.describe(diag.status, diag.solver_flag)}"
-    if not np.all(np.isfinite(q)):
+    status = diagnostics[FIELD.status]  # by index: this runs every tick
+    if status != OK:
+        return f"controller: {built.controller.law.describe(status, diagnostics[FIELD.solver_flag])}"
+    if not all_finite(q):
         return "non-finite plant state"
     limit = built.scenario.simulation.max_tracking_error
-    if diag.tracking_error > limit:
-        return f"tracking error {diag.tracking_error:.3g} m exceeds max_tracking_error {limit:g} m"
+    error = diagnostics[FIELD.tracking_error]
+    if error > limit:
+        return f"tracking error {error:.3g} m exceeds max_tracking_error {limit:g} m"
     interference = built.scenario.controller.interference
-    if interference.enabled and diag.delta_min < interference.hard_limit:
-        return (
-            f"cable-link distance {diag.delta_min:.4g} m below the hard limit {interference.hard_limit:g} m"
-        )
+    delta_min = diagnostics[FIELD.delta_min]
+    if interference.enabled and delta_min < interference.hard_limit:
+        return f"cable-link distance {delta_min:.4g} m below the hard limit {interference.hard_limit:g} m"
     return None
 
 

@@ -134,8 +134,11 @@ def bench_ilc_against(
     the same θs (the first pattern-search poll points), the serial executor, ``passes`` runs of
     each version alternated (new, old, new, old, …) so that the machine's load falls on both;
     diagram building and start-up excluded. Rows: one per version (median and range of s per
-    rollout over the passes), the speed-up (old ÷ new, median of the per-pass ratios) and whether
-    every rollout's performance parts P_E, P_C, P_D agreed bit for bit (``same_P``)."""
+    rollout over the passes), the speed-up (old ÷ new, median of the per-pass ratios), whether
+    every rollout's performance parts P_E, P_C, P_D agreed bit for bit across all passes of both
+    versions (``same_P``), whether each version's passes did (``repeatable``), and the largest
+    relative difference of a part between the versions (``P_vs_baseline``: the arithmetic's
+    order changed in between, e.g. the tick's hand-written loops, when it is not bit-identical)."""
     if rollouts < 1 or passes < 1:
         raise ValueError("bench ilc: rollouts and passes must be at least 1")
     here = Path(__file__).resolve().parents[2]
@@ -151,6 +154,8 @@ def bench_ilc_against(
     per_rollout = {label: [r["wall_s"] / r["rollouts"] for r in rs] for label, rs in runs.items()}
     ratios = sorted(o["wall_s"] / n["wall_s"] for n, o in zip(new, old))
     same_P = all(r["P"] == new[0]["P"] for r in new + old)  # every pass of both versions alike
+    repeatable = all(r["P"] == rs[0]["P"] for rs in runs.values() for r in rs)
+    deviation = _largest_relative_difference(new[0]["P"], old[0]["P"])
     rows = []
     for label, values in per_rollout.items():
         rows.append(
@@ -163,6 +168,19 @@ def bench_ilc_against(
                 if label == "this code"
                 else "1 (baseline)",
                 "same_P": "yes" if same_P else "NO",
+                "repeatable": "yes" if repeatable else "NO",
+                "P_vs_baseline": "bit-identical" if deviation == 0.0 else f"{deviation:.1e} relative",
             }
         )
     return rows
+
+
+def _largest_relative_difference(P_new, P_old) -> float:
+    """max |P_new − P_old| / max(|P_old|, 1e-300) over the rollouts' parts (exact repr strings)."""
+    worst = 0.0
+    for new_parts, old_parts in zip(P_new, P_old):
+        for a, b in zip(new_parts, old_parts):
+            x, y = float(a), float(b)
+            if x != y:
+                worst = max(worst, abs(x - y) / max(abs(y), 1e-300))
+    return worst
