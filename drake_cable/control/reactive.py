@@ -240,14 +240,14 @@ class ReactiveLaw:
         for res in results:  # every term in the same form: its entries, its hard row
             for name, value in res.diagnostics.items():
                 diag[DIAGNOSTIC_INDEX[name]] = value
-            row = res.hard_row(self.period, v)
+            row = res.hard_row(self.period, v) if res.hard_active else None
             if row is not None:
                 qp.hard_A[k] = row[0]
                 qp.hard_lower[k] = row[1]
                 k += 1
         qp.n_active = k
         qdd_A = combine(results, n, self.form)
-        costs = [term.evaluate(terms, t) for term in self.costs]
+        costs = [term.evaluate(terms, t) for term in self.costs] if self.costs else ()
         diag[_HARD_ROWS] = k
         bound = self._bound_settings
         if bound[0] is not self.a_min or bound[1] is not self.a_max or bound[2] is not self.w_a:
