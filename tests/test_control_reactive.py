@@ -249,3 +249,15 @@ def test_manipulability_needs_cables():
         robot.q_initial, np.zeros(2), np.concatenate([x, np.zeros(12)]), theta_vector(np.zeros(2), 1e-6, 0.0)
     )
     assert result.status == OK and result.a.shape == (2,)
+
+
+def test_inputs_of_the_wrong_size_are_named(robots):
+    robot = robots["bmarm"]
+    law = ReactiveLaw(robot, settings_for("bmarm"))
+    q, v, ref = random_tick(robot, np.random.default_rng(0))
+    theta = theta_vector(np.zeros(robot.n), 1e-6, 0.1)
+    assert law.step(q, v, ref, theta).status == OK
+    with pytest.raises(ValueError, match=r"reference 9 \(x_d, ẋ_d, ẍ_d\), got shapes \(4,\), \(4,\), \(6,\)"):
+        law.step(q, v, ref[:6], theta)
+    with pytest.raises(ValueError, match="q and v need 4 numbers each"):
+        law.step(q[:3], v, ref, theta)

@@ -213,9 +213,15 @@ class ReactiveLaw:
         diag = new_diagnostics()
         nz = robot.n + robot.m + robot.p
         terms = self.terms  # the inputs into the law's own arrays (fixed types for the kernels)
-        np.copyto(terms.q, q)
-        np.copyto(terms.v, v)
-        np.copyto(self._reference, reference)
+        try:
+            np.copyto(terms.q, q)
+            np.copyto(terms.v, v)
+            np.copyto(self._reference, reference)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(
+                f"step: q and v need {robot.n} numbers each and the reference {len(self._reference)} "
+                f"(x_d, ẋ_d, ẍ_d), got shapes {np.shape(q)}, {np.shape(v)}, {np.shape(reference)}"
+            ) from exc
         if not self._inputs_finite(terms.q, terms.v, self._reference):
             return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
