@@ -237,4 +237,4 @@ def test_each_function_gives_the_dispatcher_s_result_on_any_workspace(robots):
         )
         got = limits.evaluate(terms)
         assert got.h == h and np.array_equal(got.gradient, grad) and np.array_equal(got.qdd, qdd)
-    assert man._bound[0] is first.buffers  # rebound to the workspace of the last call
+    assert man._kernel.bound[0] is first.buffers  # rebound to the workspace of the last call

@@ -9,25 +9,15 @@ import numpy as np
 import pytest
 from numba import njit
 
-from drake_cable.config.controller import InterferenceSettings, ManipulabilitySettings
-from drake_cable.control.interference import InterferenceAvoidance
+from drake_cable.config.controller import ManipulabilitySettings
 from drake_cable.control.manipulability import ManipulabilityAvoidance
 from drake_cable.kernels import avoidance
 from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_columns
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
 from drake_cable.kernels.kinematics import point_jacobian
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
-
-UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
-RTOL = 1e-12
-
-
-def assert_close(new, ref):
-    """|new − ref| ≤ 1e-12 · max(|ref|) (max(|ref|) > 0)."""
-    new, ref = np.asarray(new, float), np.asarray(ref, float)
-    scale = np.max(np.abs(ref))
-    assert scale > 0.0
-    assert np.max(np.abs(new - ref)) <= RTOL * scale, np.max(np.abs(new - ref)) / scale
+from tests.loop_checks import RTOL, assert_close
+from tests.test_control_avoidance import interference_for
 
 
 @njit
@@ -146,16 +136,6 @@ def test_the_manipulability_gradient_loops_equal_the_numpy_products(robots, name
         assert abs(K - K_ref) <= RTOL * abs(K_ref)
         assert_close(grad, grad_ref)
         np.testing.assert_array_equal(grad == 0.0, grad_ref == 0.0)  # the skipped rows stay 0
-
-
-def interference_for(robot, name):
-    if name == "spiderarm":
-        return InterferenceAvoidance(robot, InterferenceSettings(enabled=True, cable_bodies=UR3_LINKS), 0.01)
-    return InterferenceAvoidance(
-        robot,
-        InterferenceSettings(enabled=True, body_pairs=[["platform", "base_1"], ["platform", "base_2"]]),
-        0.005,
-    )
 
 
 @pytest.mark.parametrize("name", ["spiderarm", "fastkit_planar"])

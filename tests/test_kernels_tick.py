@@ -9,16 +9,8 @@ from numba import njit
 from drake_cable.kernels.kinematics import angular_jacobian_and_bias, point_bias, point_jacobian
 from drake_cable.kernels.rotations import rotation_to_rpy
 from drake_cable.model.loader import parse_spec
+from tests.loop_checks import assert_close
 from tests.test_model_fixed_bodies import welded_model
-
-RTOL = 1e-12
-
-
-def assert_close(new, ref):
-    new, ref = np.asarray(new, float), np.asarray(ref, float)
-    scale = np.max(np.abs(ref))
-    assert scale > 0.0
-    assert np.max(np.abs(new - ref)) <= RTOL * scale, np.max(np.abs(new - ref)) / scale
 
 
 @njit

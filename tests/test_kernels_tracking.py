@@ -19,15 +19,7 @@ from drake_cable.kernels.tracking import (
     tracking_error_into,
     tracking_target,
 )
-
-RTOL = 1e-12
-
-
-def assert_close(new, ref):
-    new, ref = np.atleast_1d(np.asarray(new, float)), np.atleast_1d(np.asarray(ref, float))
-    scale = np.max(np.abs(ref))
-    assert scale > 0.0
-    assert np.max(np.abs(new - ref)) <= RTOL * scale, np.max(np.abs(new - ref)) / scale
+from tests.loop_checks import RTOL, assert_close
 
 
 @njit

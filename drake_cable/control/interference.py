@@ -22,7 +22,7 @@ import numpy as np
 from drake_cable.config.controller import InterferenceSettings
 from drake_cable.control.avoidance import AvoidanceResult
 from drake_cable.kernels import avoidance as kernels
-from drake_cable.kernels.entry import compiled_entry
+from drake_cable.kernels.entry import WorkspaceEntry
 
 
 class InterferenceAvoidance:
@@ -101,15 +101,7 @@ class InterferenceAvoidance:
             np.zeros((3, n)),
             np.zeros((3, n)),
         )
-        self._entry, self._bound = None, (None, None)
-
-    def _kernel(self, terms):
-        """:func:`kernels.interference` through its compiled entry point for ``terms``'
-        workspace arrays (bound on first use, see :mod:`drake_cable.kernels.entry`)."""
-        if self._bound[0] is not terms.buffers or self._bound[1] is not terms.v:
-            self._entry = compiled_entry(kernels.interference, self._data, terms.buffers, terms.v, True)
-            self._bound = (terms.buffers, terms.v)
-        return self._entry
+        self._kernel = WorkspaceEntry(kernels.interference)  # no numba dispatch per tick
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
@@ -132,8 +124,8 @@ class InterferenceAvoidance:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
         hard row is active (else zeros)."""
         st = self.settings
-        h, i, weight, hard, grad, qdd = self._kernel(terms)(
-            self._data, terms.buffers, terms.v, bool(need_gradient)
+        h, i, weight, hard, grad, qdd = self._kernel(
+            terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient)
         )
         return AvoidanceResult(
             name=self.name,

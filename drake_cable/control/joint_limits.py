@@ -15,7 +15,7 @@ import numpy as np
 from drake_cable.config.controller import JointLimitSettings
 from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
 from drake_cable.kernels import avoidance as kernels
-from drake_cable.kernels.entry import compiled_entry
+from drake_cable.kernels.entry import WorkspaceEntry
 
 
 class JointLimitAvoidance:
@@ -39,7 +39,7 @@ class JointLimitAvoidance:
         self._caspr = form == "caspr"
         self._k1 = float(settings.k1)
         self.period = float(period)
-        self._entry, self._bound = None, (None, None)
+        self._kernel = WorkspaceEntry(kernels.joint_limits)  # no numba dispatch per tick
 
     def margin(self, q: np.ndarray) -> tuple[float, int, float]:
         """(h, worst coordinate, gradient sign) at q."""
@@ -50,12 +50,8 @@ class JointLimitAvoidance:
         """h, ∇h, weight, q̈_a and hard row at this tick (∇h = ±e_j is always known)."""
         s = self.settings
         q, v = terms.q, terms.v
-        if self._bound[0] is not q or self._bound[1] is not v:  # compiled entry, bound once
-            args = (q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr)
-            self._entry = compiled_entry(kernels.joint_limits, *args)
-            self._bound = (q, v)
-        h, j, grad, qdd = self._entry(
-            q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
+        h, j, grad, qdd = self._kernel(
+            q, v, q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
         )
         return AvoidanceResult(
             name=self.name,

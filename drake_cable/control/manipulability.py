@@ -23,7 +23,7 @@ import numpy as np
 from drake_cable.config.controller import ManipulabilitySettings
 from drake_cable.control.avoidance import AvoidanceResult, hard_row_active
 from drake_cable.kernels import avoidance as kernels
-from drake_cable.kernels.entry import compiled_entry
+from drake_cable.kernels.entry import WorkspaceEntry
 
 
 def unilateral_dexterity(L_c: np.ndarray) -> float:
@@ -70,17 +70,7 @@ class ManipulabilityAvoidance:
             form == "caspr",
             np.zeros((robot.m, len(self.columns))),
         )
-
-        self._entry, self._bound = None, (None, None)
-
-    def _kernel(self, terms):
-        """:func:`kernels.manipulability` through its compiled entry point for ``terms``'
-        workspace arrays (bound on first use: no numba dispatch per tick, see
-        :mod:`drake_cable.kernels.entry`)."""
-        if self._bound[0] is not terms.buffers or self._bound[1] is not terms.v:
-            self._entry = compiled_entry(kernels.manipulability, self._data, terms.buffers, terms.v, True)
-            self._bound = (terms.buffers, terms.v)
-        return self._entry
+        self._kernel = WorkspaceEntry(kernels.manipulability)  # no numba dispatch per tick
 
     def value(self, L: np.ndarray) -> float:
         """K from a full (m, n) cable Jacobian."""
@@ -88,16 +78,15 @@ class ManipulabilityAvoidance:
 
     def value_and_gradient(self, terms) -> tuple[float, np.ndarray]:
         """K and the analytic ∇K at the tick's state (∂L/∂q from the tick's points and Jacobians)."""
-        K, grad, _ = self._kernel(terms)(self._data, terms.buffers, terms.v, True)
+        K, grad, _ = self._kernel(terms.buffers, terms.v, self._data, terms.buffers, terms.v, True)
         return float(K), grad
 
     def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
         """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
         hard row is possible (else zeros)."""
         s = self.settings
-        K, grad, qdd = self._kernel(terms)(
-            self._data, terms.buffers, terms.v, bool(need_gradient or s.hard_limit is not None)
-        )
+        flag = bool(need_gradient or s.hard_limit is not None)
+        K, grad, qdd = self._kernel(terms.buffers, terms.v, self._data, terms.buffers, terms.v, flag)
         return AvoidanceResult(
             name=self.name,
             h=K,

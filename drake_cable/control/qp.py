@@ -118,66 +118,60 @@ class ReactiveQP:
                 self.hard_A[i] = row
                 self.hard_lower[i] = lower
             self.n_active = len(hard_rows)
-        self._clear_dense_block()
-        assemble(
-            self._arrays,
-            M,
-            B,
-            C,
-            G,
-            a_min,
-            a_max,
-            qdd_T,
-            qdd_A,
-            float(alpha),
-            float(beta),
-            W_a,
-            self.n_active,
-        )
-        self._add_costs(costs)
+        self._write(assemble, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs)
 
-    def bind(self, *, B, a_min, a_max, qdd_T, W_a) -> None:
+    def bind(self, *, B, qdd_T) -> None:
         """Fix the arrays of :meth:`update_bound` that the caller overwrites in place at every
-        tick (a tick's workspace and settings), so that ``assemble`` runs through its compiled
-        entry point (no numba dispatch per tick, see :mod:`drake_cable.kernels.entry`).
-        Arguments as for :meth:`update`."""
-        self._bound = (B, a_min, a_max, qdd_T, W_a)
-        self._assemble, self._m_order = None, None
+        tick (a tick's workspace), so that ``assemble`` runs through its compiled entry point
+        (no numba dispatch per tick, see :mod:`drake_cable.kernels.entry`). Arguments as for
+        :meth:`update`."""
+        self._bound = (B, qdd_T)
+        self._assemble, self._assemble_for = None, None
 
-    def update_bound(self, M, C, G, qdd_A: np.ndarray, alpha: float, beta: float, costs=()) -> None:
+    def update_bound(self, M, C, G, qdd_A, alpha, beta, a_min, a_max, W_a, costs=()) -> None:
         """:meth:`update` with the arrays given to :meth:`bind` (their current values) and the
         first ``n_active`` rows of ``hard_A`` as hard rows. M (n, n), C, G, q̈_A (n,): float
-        arrays, C, G and q̈_A contiguous (Drake's results and the tick's); M's memory order is
-        checked at every call (another order looks up the entry point for it)."""
-        self._clear_dense_block()
-        B, a_min, a_max, qdd_T, W_a = self._bound
+        arrays, C, G and q̈_A contiguous (Drake's results and the tick's). The entry point is
+        looked up again when M's memory order changes or a_min, a_max, W_a are other objects
+        than at the last call."""
+        B, qdd_T = self._bound
         order = (M.flags.c_contiguous, M.flags.f_contiguous)
-        if order != self._m_order:
+        bound = self._assemble_for
+        if (
+            bound is None
+            or bound[0] != order
+            or bound[1] is not a_min
+            or bound[2] is not a_max
+            or bound[3] is not W_a
+        ):
             example = (self._arrays, M, B, C, G, a_min, a_max, qdd_T, qdd_A, 0.0, 0.0, W_a, 0)
-            self._assemble, self._m_order = compiled_entry(assemble, *example), order
-        self._assemble(
-            self._arrays,
-            M,
-            B,
-            C,
-            G,
-            a_min,
-            a_max,
-            qdd_T,
-            qdd_A,
-            float(alpha),
-            float(beta),
-            W_a,
-            self.n_active,
-        )
-        self._add_costs(costs)
+            self._assemble, self._assemble_for = (
+                compiled_entry(assemble, *example),
+                (order, a_min, a_max, W_a),
+            )
+        self._write(self._assemble, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs)
 
-    def _clear_dense_block(self) -> None:
+    def _write(self, kernel, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs) -> None:
+        """The paper's H, c, EoM rows and bounds by ``kernel`` (``assemble`` or its entry point),
+        then the cost terms."""
         if self._dense_qq:  # assemble writes only the diagonal of the q̈ block
             self.H[: self.n, : self.n] = 0.0
             self._dense_qq = False
-
-    def _add_costs(self, costs) -> None:
+        kernel(
+            self._arrays,
+            M,
+            B,
+            C,
+            G,
+            a_min,
+            a_max,
+            qdd_T,
+            qdd_A,
+            float(alpha),
+            float(beta),
+            W_a,
+            self.n_active,
+        )
         n = self.n
         for term in costs:  # after the paper's H and c, in the same order as before
             Hk = term.hessian()

@@ -185,20 +185,7 @@ class ReactiveLaw:
             self._d,
         )
         self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
-        self._bound_settings = None
-        self._bind_qp()
-
-    def _bind_qp(self) -> None:
-        """Bind the QP's assembly to the workspace and to the current bounds and weights (again
-        whenever ``a_min``, ``a_max`` or ``w_a`` were replaced: they are public attributes)."""
-        self.qp.bind(
-            B=self.terms.B,
-            a_min=self.a_min,
-            a_max=self.a_max,
-            qdd_T=self._qdd_T,
-            W_a=self.w_a,
-        )
-        self._bound_settings = (self.a_min, self.a_max, self.w_a)
+        self.qp.bind(B=terms.B, qdd_T=self._qdd_T)
 
     def step(
         self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray, t: float = 0.0
@@ -246,7 +233,7 @@ class ReactiveLaw:
         for res in results:  # every term in the same form: its entries, its hard row
             for name, value in res.diagnostics.items():
                 diag[DIAGNOSTIC_INDEX[name]] = value
-            row = res.hard_row(self.period, v) if res.hard_active else None
+            row = res.hard_row(self.period, v)
             if row is not None:
                 qp.hard_A[k] = row[0]
                 qp.hard_lower[k] = row[1]
@@ -255,10 +242,9 @@ class ReactiveLaw:
         qdd_A = combine(results, n, self.form)
         costs = [term.evaluate(terms, t) for term in self.costs] if self.costs else ()
         diag[_HARD_ROWS] = k
-        bound = self._bound_settings
-        if bound[0] is not self.a_min or bound[1] is not self.a_max or bound[2] is not self.w_a:
-            self._bind_qp()
-        qp.update_bound(terms.M, terms.C, terms.G, qdd_A, alpha, beta, costs)
+        qp.update_bound(
+            terms.M, terms.C, terms.G, qdd_A, alpha, beta, self.a_min, self.a_max, self.w_a, costs
+        )
         sol = self.backend.solve(qp)
         diag[_SOLVER_FLAG] = sol.exit_flag
         diag[_SOLVE_TIME] = sol.solve_time

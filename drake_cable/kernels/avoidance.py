@@ -20,7 +20,7 @@ from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_colu
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
 from drake_cable.kernels.kinematics import point_jacobian_into
 from drake_cable.kernels.segments import segment_distances_into
-from drake_cable.kernels.small_linalg import thin_svd
+from drake_cable.kernels.small_linalg import mat_t_vec_into, thin_svd
 from drake_cable.kernels.structs import define_struct, use_constructor
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
 
@@ -129,16 +129,8 @@ def dexterity_and_gradient(L_c, dL_c, rows):
             d_max += U[i, 0] * r1
             d_min += U[i, k - 1] * rk
             Ly[i] = ry  # dL L⁺ 1
-        for l in range(k):  # Uᵀ (dL L⁺ 1)
-            acc = 0.0
-            for i in range(m):
-                acc += U[i, l] * Ly[i]
-            Uta[l] = acc
-        for col in range(c):  # dLᵀ n
-            acc = 0.0
-            for i in range(m):
-                acc += dL[i, col] * n[i]
-            dLtn[col] = acc
+        mat_t_vec_into(U, Ly, Uta)  # Uᵀ (dL L⁺ 1)
+        mat_t_vec_into(dL, n, dLtn)  # dLᵀ n
         for l in range(k):  # Σ⁻¹ Vᵀ (dLᵀ n)
             acc = 0.0
             for col in range(c):

@@ -1,6 +1,6 @@
-"""Small dense linear algebra for the control tick's kernels: a thin SVD of the few-cables ×
-few-coordinates cable Jacobians, where LAPACK's call and workspace cost more than the
-arithmetic.
+"""Small dense linear algebra for the control tick's kernels: matrix-vector products in a fixed
+order and a thin SVD of the few-cables × few-coordinates cable Jacobians, where BLAS's and
+LAPACK's calls and workspace cost more than the arithmetic.
 
 ``thin_svd`` is a one-sided (Hestenes) Jacobi SVD: plane rotations of the columns until every
 pair is orthogonal to the rounding level (|aᵢᵀaⱼ| ≤ ε ‖aᵢ‖ ‖aⱼ‖), then σ = the column norms,
@@ -15,6 +15,29 @@ import math
 
 import numpy as np
 from numba import njit
+
+
+@njit(cache=True)
+def mat_vec_into(A, x, out):
+    """out = A x for the first out.shape[0] rows of A and x.shape[0] columns (sums left to
+    right from 0: the tick's products with a fixed order, no BLAS call)."""
+    for i in range(out.shape[0]):
+        acc = 0.0
+        for j in range(x.shape[0]):
+            acc += A[i, j] * x[j]
+        out[i] = acc
+
+
+@njit(cache=True)
+def mat_t_vec_into(A, x, out):
+    """out = Aᵀ x for the first out.shape[0] columns of A and x.shape[0] rows (sums left to
+    right from 0)."""
+    for j in range(out.shape[0]):
+        acc = 0.0
+        for i in range(x.shape[0]):
+            acc += A[i, j] * x[i]
+        out[j] = acc
+
 
 #: Matrices whose smaller side is at most this go to the Jacobi SVD.
 JACOBI_MAX = 8

@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 
 from drake_cable.kernels.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
+from drake_cable.kernels.small_linalg import mat_vec_into
 from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: ``mode`` of :func:`tracking_error_into`: no orientation rows, a full pose, a subset of angles.
@@ -144,11 +145,7 @@ def tracking_target(J, b, w_inv, d, delta2):
         JWi, G_inv = inverse_gram(J, w_inv)
     r, n = J.shape
     x = np.empty(r)
-    for i in range(r):  # x = G⁻¹ b
-        acc = 0.0
-        for j in range(r):
-            acc += G_inv[i, j] * b[j]
-        x[i] = acc
+    mat_vec_into(G_inv, b, x)  # x = G⁻¹ b
     base = np.empty(n)
     Dbase = np.empty(n)
     for k in range(n):  # base = J_W⁺ b = (J W⁻¹)ᵀ x
@@ -158,16 +155,8 @@ def tracking_target(J, b, w_inv, d, delta2):
         base[k] = acc
         Dbase[k] = d[k] * acc
     y = np.empty(r)
-    for i in range(r):  # y = J D base
-        acc = 0.0
-        for k in range(n):
-            acc += J[i, k] * Dbase[k]
-        y[i] = acc
-    for i in range(r):  # x = G⁻¹ y
-        acc = 0.0
-        for j in range(r):
-            acc += G_inv[i, j] * y[j]
-        x[i] = acc
+    mat_vec_into(J, Dbase, y)  # y = J D base
+    mat_vec_into(G_inv, y, x)  # x = G⁻¹ y
     out = np.empty(n)
     for k in range(n):  # q̈_T = base + D base − (J W⁻¹)ᵀ x
         acc = 0.0
