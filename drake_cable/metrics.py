@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_cable.control.diagnostics import ControllerDiagnostics
-from drake_cable.control.tracking import tracking_error
+from drake_cable.control.tracking import tracking_errors as _tracking_errors
 
 
 def _stat(values: np.ndarray) -> float | None:
@@ -29,8 +29,7 @@ def tracking_errors(robot, x: np.ndarray, x_d: np.ndarray, rotations: np.ndarray
     space = robot.operational_space
     if not space.has_orientation:
         return x_d - x
-    orientation = space.tracking_orientation
-    return np.array([tracking_error(x[k], rotations[k], x_d[k], orientation) for k in range(len(x))])
+    return _tracking_errors(x, rotations, x_d, space.tracking_orientation)
 
 
 def axis_names(robot) -> list[str]:

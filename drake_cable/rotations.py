@@ -10,18 +10,32 @@ import math
 
 import numpy as np
 
+#: Below this angle [rad] log(E)^∨ is taken as vee(E); above ``_NEAR_PI`` the axis comes from E's
+#: symmetric part.
+_SMALL_ANGLE = 1e-7
+_NEAR_PI = math.pi - 1e-6
+
+
+def _rpy_matrix(r: float, p: float, y: float) -> list:
+    """Rz(y)·Ry(p)·Rx(r) as nested lists (Python floats)."""
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+
 
 def rpy_to_rotation(rpy) -> np.ndarray:
     """R = Rz(yaw)·Ry(pitch)·Rx(roll), (3, 3), of rpy = (roll, pitch, yaw) [rad]."""
     r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    return np.array(_rpy_matrix(r, p, y))
+
+
+def rpy_to_rotations(rpy: np.ndarray) -> np.ndarray:
+    """(N, 3, 3): :func:`rpy_to_rotation` of each row of rpy (N, 3), the same arithmetic."""
+    rows = np.asarray(rpy, dtype=float).reshape(-1, 3).tolist()
+    return np.array([_rpy_matrix(r, p, y) for r, p, y in rows]).reshape(len(rows), 3, 3)
 
 
 def rotation_to_rpy(R: np.ndarray) -> np.ndarray:
@@ -49,9 +63,9 @@ def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
     c = max(-1.0, min(1.0, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)))
     vee = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
     angle = math.acos(c)
-    if angle < 1e-7:
+    if angle < _SMALL_ANGLE:
         return vee
-    if angle < math.pi - 1e-6:
+    if angle < _NEAR_PI:
         return vee * (angle / math.sin(angle))
     # near π: the axis from the symmetric part S = cos θ I + (1 − cos θ) a aᵀ, its sign from vee
     S = 0.5 * (E + E.T)
@@ -63,3 +77,31 @@ def rotation_error(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
     if axis @ vee < 0.0:
         axis = -axis
     return angle * axis
+
+
+def rotation_errors(R_d: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """(N, 3): :func:`rotation_error` of each pair of rows of R_d, R (N, 3, 3), bit for bit.
+
+    The products R_d Rᵀ are one stacked ``matmul`` (numpy calls the same BLAS routine on each
+    slice as on a single matrix), the elementwise steps are the same operations in the same
+    order, and the angles come from :mod:`math` as in the single version; rows near θ = π or
+    with non-finite entries go through :func:`rotation_error` itself."""
+    N = len(R)
+    if N == 0:
+        return np.zeros((0, 3))
+    E = np.matmul(R_d, np.swapaxes(R, 1, 2))
+    trace_term = 0.5 * (E[:, 0, 0] + E[:, 1, 1] + E[:, 2, 2] - 1.0)
+    vee = 0.5 * np.stack([E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]], axis=1)
+    out = np.empty((N, 3))
+    for k, value in enumerate(trace_term.tolist()):
+        if not (math.isfinite(value) and all(map(math.isfinite, vee[k].tolist()))):
+            out[k] = rotation_error(R_d[k], R[k])
+            continue
+        angle = math.acos(max(-1.0, min(1.0, value)))
+        if angle < _SMALL_ANGLE:
+            out[k] = vee[k]
+        elif angle < _NEAR_PI:
+            out[k] = vee[k] * (angle / math.sin(angle))
+        else:
+            out[k] = rotation_error(R_d[k], R[k])
+    return out

@@ -210,14 +210,16 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
         q, v = state[:, : robot.n].copy(), state[:, robot.n :].copy()
     else:
         nq = built.plant.num_positions()
-        q = np.array([robot.info.from_drake_q(s[:nq]) for s in state]).reshape(keep, robot.n)
-        v = np.array([robot.info.from_drake_v(s[nq:]) for s in state]).reshape(keep, robot.n)
+        q = state[:, : robot.n].copy() if robot.info.identity else state[:, robot.info.q_index]
+        v = (
+            state[:, nq : nq + robot.n].copy()
+            if robot.info.identity
+            else state[:, nq + np.asarray(robot.info.v_index)]
+        )
     r = robot.r
     reference = rows("reference")
     x_d = reference[:, :r]
-    frames = [robot.operational_frame(qk) for qk in q]
-    x = np.array([f[0] for f in frames]).reshape(keep, r)
-    rotations = np.array([f[1] for f in frames]) if robot.operational_space.has_orientation and keep else None
+    x, rotations = robot.operational_frames(q)
     e = tracking_errors(robot, x, x_d, rotations).reshape(keep, r)
     extra = {}
     for name in (

@@ -3,8 +3,20 @@
 import numpy as np
 import pytest
 
-from drake_cable.control.tracking import tracking_error, tracking_target, weighted_pseudoinverse
-from drake_cable.rotations import axis_angle_rotation, rotation_error, rotation_to_rpy, rpy_to_rotation
+from drake_cable.control.tracking import (
+    tracking_error,
+    tracking_errors,
+    tracking_target,
+    weighted_pseudoinverse,
+)
+from drake_cable.rotations import (
+    axis_angle_rotation,
+    rotation_error,
+    rotation_errors,
+    rotation_to_rpy,
+    rpy_to_rotation,
+    rpy_to_rotations,
+)
 
 
 @pytest.mark.parametrize("angle", [1e-9, 1e-3, 0.5, 2.0, np.pi - 1e-4, np.pi - 1e-8])
@@ -114,3 +126,47 @@ def test_a_planar_body_is_tracked_exactly_about_its_axis():
         R = rpy_to_rotation([0.0, theta, 0.0])  # turns about world y only
         e = tracking_error(np.array([theta]), R, np.array([target]), (np.array([0]), np.array([1])))
         np.testing.assert_allclose(e, [target - theta], atol=1e-12)
+
+
+def _rotation_pairs(seed=5):
+    """Pairs (R_d, R) at angles from 0 to π, including the near-π branch and a NaN row."""
+    rng = np.random.default_rng(seed)
+    R_d, R = [], []
+    for angle in [0.0, 1e-9, 1e-4, 0.3, 1.0, 2.5, np.pi - 1e-3, np.pi - 1e-8, np.pi]:
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        R_k = rpy_to_rotation(rng.uniform(-2, 2, 3))
+        R.append(R_k)
+        R_d.append(axis_angle_rotation(axis, angle) @ R_k)
+    R_d.append(np.full((3, 3), np.nan))
+    R.append(np.eye(3))
+    return np.array(R_d), np.array(R)
+
+
+def test_batched_rotation_errors_are_bit_identical_to_the_single_one():
+    R_d, R = _rotation_pairs()
+    batch = rotation_errors(R_d, R)
+    single = np.array([rotation_error(a, b) for a, b in zip(R_d, R)])
+    assert batch.shape == (len(R), 3)
+    assert np.array_equal(batch, single, equal_nan=True)
+    assert rotation_errors(np.zeros((0, 3, 3)), np.zeros((0, 3, 3))).shape == (0, 3)
+
+
+def test_batched_rpy_rotations_are_bit_identical():
+    rpy = np.random.default_rng(2).uniform(-3, 3, (20, 3))
+    assert np.array_equal(rpy_to_rotations(rpy), np.array([rpy_to_rotation(a) for a in rpy]))
+    assert rpy_to_rotations(np.zeros((0, 3))).shape == (0, 3, 3)
+
+
+@pytest.mark.parametrize(
+    "orientation",
+    [True, (np.array([3, 4]), np.array([0, 2])), (np.array([], dtype=int), np.array([], dtype=int))],
+)
+def test_batched_tracking_errors_are_each_rows_error(orientation):
+    rng = np.random.default_rng(4)
+    N, r = 15, 6 if orientation is True else 5
+    x, x_d = rng.uniform(-1, 1, (N, r)), rng.uniform(-1, 1, (N, r))
+    R = np.array([rpy_to_rotation(a) for a in rng.uniform(-2, 2, (N, 3))])
+    batch = tracking_errors(x, R, x_d, orientation)
+    single = np.array([tracking_error(x[k], R[k], x_d[k], orientation) for k in range(N)])
+    assert np.array_equal(batch, single)

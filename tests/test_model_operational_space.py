@@ -92,3 +92,41 @@ def test_operational_points_are_the_points_in_world(robots):
     np.testing.assert_allclose(starts[1][:2], x[3:5])
     np.testing.assert_allclose(starts[2][2], x[5])
     np.testing.assert_allclose(robot.operational_point(q), starts[0])
+
+
+def _frames_row_by_row(robot, Q):
+    frames = [robot.operational_frame(q) for q in Q]
+    x = np.array([f[0] for f in frames])
+    R = np.array([f[1] for f in frames]) if robot.operational_space.has_orientation else None
+    return x, R
+
+
+@pytest.mark.parametrize("name", sorted(OPERATIONAL_SPACES))
+def test_operational_frames_are_each_rows_frame_bit_for_bit(robots, name):
+    """The trace's batched frames (one Drake pose per row, stacked products) give exactly the
+    values of ``operational_frame`` row by row."""
+    robot = robots[name]
+    Q = np.array([q for q, _ in random_states(robot, seed=7)])
+    x, R = robot.operational_frames(Q)
+    x_ref, R_ref = _frames_row_by_row(robot, Q)
+    assert np.array_equal(x, x_ref)
+    assert (R is None) == (R_ref is None)
+    if R is not None:
+        assert np.array_equal(R, R_ref) and R.flags["C_CONTIGUOUS"]
+    # the private context's cache still answers single queries correctly afterwards
+    np.testing.assert_array_equal(robot.operational_frame(Q[0])[0], x_ref[0])
+
+
+@pytest.mark.parametrize("name", ["bmarm", "spiderarm", "fastkit_planar"])
+def test_operational_frames_of_the_bundled_robots(name):
+    robot = dc.load_robot(name)
+    rng = np.random.default_rng(3)
+    Q = robot.q_initial + 0.2 * rng.standard_normal((12, robot.n))
+    x, R = robot.operational_frames(Q)
+    x_ref, R_ref = _frames_row_by_row(robot, Q)
+    assert np.array_equal(x, x_ref)
+    assert R is None if R_ref is None else np.array_equal(R, R_ref)
+    empty_x, _ = robot.operational_frames(np.zeros((0, robot.n)))
+    assert empty_x.shape == (0, robot.r)
+    with pytest.raises(ValueError, match="q_rows must have shape"):
+        robot.operational_frames(np.zeros(robot.n))

@@ -34,7 +34,13 @@ import numpy as np
 
 from drake_cable.kernels.tracking import damped_inverse_gram, inverse_gram
 from drake_cable.kernels.tracking import tracking_target as _tracking_target
-from drake_cable.rotations import rotation_error, rotation_to_rpy, rpy_to_rotation
+from drake_cable.rotations import (
+    rotation_error,
+    rotation_errors,
+    rotation_to_rpy,
+    rpy_to_rotation,
+    rpy_to_rotations,
+)
 
 
 def tracking_error(x: np.ndarray, R: np.ndarray | None, x_d: np.ndarray, orientation) -> np.ndarray:
@@ -60,6 +66,20 @@ def tracking_error(x: np.ndarray, R: np.ndarray | None, x_d: np.ndarray, orienta
     angles[axes] = x_d[rows]
     e[rows] = rotation_error(rpy_to_rotation(angles), R)[axes]
     return e
+
+
+def tracking_errors(x: np.ndarray, R: np.ndarray | None, x_d: np.ndarray, orientation) -> np.ndarray:
+    """(N, r): :func:`tracking_error` of each row of x, x_d (N, r) with R (N, 3, 3) (None
+    without orientation rows), the same arithmetic; a pose's rotation rows in one batch
+    (:func:`~drake_cable.rotations.rotation_errors`), a subset of angles row by row."""
+    if orientation is False or orientation is None or (orientation is not True and len(orientation[0]) == 0):
+        return x_d - x
+    if orientation is True:
+        e = np.empty((len(x), 6))
+        e[:, :3] = x_d[:, :3] - x[:, :3]
+        e[:, 3:] = rotation_errors(rpy_to_rotations(x_d[:, 3:6]), R)
+        return e
+    return np.array([tracking_error(x[k], R[k], x_d[k], orientation) for k in range(len(x))]).reshape(x.shape)
 
 
 def commanded_acceleration(terms, reference: np.ndarray, kp: np.ndarray, kd: np.ndarray, orientation):

@@ -125,6 +125,27 @@ class OperationalSpace:
             parts.append(rotation_to_rpy(R_op)[self.orientation_axes])
         return np.concatenate(parts), R_op
 
+    @property
+    def pose_body(self):
+        """The body whose world pose alone gives x (one point, and a full pose or no angles:
+        :meth:`coordinates_from_poses` applies), else None."""
+        if len(self._point_bodies) == 1 and (self.is_pose or not self.spec.angles):
+            return self._point_bodies[0]
+        return None
+
+    def coordinates_from_poses(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """(x (N, r), R_WF (N, 3, 3) or None) from the world poses X (N, 3, 4) of
+        :attr:`pose_body`, row by row the arithmetic of :meth:`coordinates_from_plant` (stacked
+        ``matmul``: the same BLAS call per slice, so X's slices should be column-major, as
+        ``GetAsMatrix34`` returns them)."""
+        R = X[:, :, :3]
+        point = np.matmul(R, self._offset_columns[0][:, 0]) + X[:, :, 3]
+        if self.is_pose:
+            R_op = R if self._rotation is None else np.matmul(R, self._rotation)
+            angles = np.array([rotation_to_rpy(R_k) for R_k in R_op]).reshape(len(X), 3)
+            return np.concatenate([point, angles], axis=1), R_op
+        return (point if self._all_axes else point[:, self.point_rows[0]]), None
+
     def point_from_plant(self, context) -> np.ndarray:
         """(3,) world position of the first operational point (all axes; for an orientation
         space, of the oriented frame's origin) [m]."""

@@ -275,6 +275,29 @@ class CableRobot:
         self.set_state(q)
         return self.operational_space.coordinates_from_plant(self._ctx)
 
+    def operational_frames(self, q_rows) -> tuple[np.ndarray, np.ndarray | None]:
+        """(x (N, r), R (N, 3, 3) or None): :meth:`operational_frame` of each row of q_rows
+        (N, n), model order, with the same values; one Drake pose per row, the rest batched
+        where the space allows it (:meth:`OperationalSpace.coordinates_from_poses`)."""
+        q_rows = np.asarray(q_rows, dtype=float)
+        if q_rows.ndim != 2 or q_rows.shape[1] != self.n:
+            raise ValueError(f"{self.name}: q_rows must have shape (N, {self.n}), got {q_rows.shape}")
+        space = self.operational_space
+        body = space.pose_body
+        N = len(q_rows)
+        if body is None or N == 0:
+            frames = [self.operational_frame(q) for q in q_rows]
+            x = np.array([f[0] for f in frames]).reshape(N, self.r)
+            R = np.array([f[1] for f in frames]) if space.has_orientation and N else None
+            return x, R
+        X_t = np.empty((N, 4, 3))  # the poses column-major, as GetAsMatrix34 returns them
+        for k, q in enumerate(q_rows):
+            self.plant.SetPositions(self._ctx, self.info.to_drake_q(q))
+            X_t[k] = body.EvalPoseInWorld(self._ctx).GetAsMatrix34().T
+        self._q_key = q_rows[-1].tobytes()
+        x, R = space.coordinates_from_poses(X_t.transpose(0, 2, 1))
+        return x, (None if R is None else np.ascontiguousarray(R))
+
     def operational_point(self, q) -> np.ndarray:
         """(3,) world position of the (first) operational point (all three axes) [m]."""
         self.set_state(q)
