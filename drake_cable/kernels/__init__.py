@@ -16,6 +16,7 @@ Modules: :mod:`~drake_cable.kernels.kinematics` (joint tree, point Jacobians and
 :mod:`~drake_cable.kernels.swivel_pulley`, :mod:`~drake_cable.kernels.cables` (geometry, L,
 wrenches and generalized forces), :mod:`~drake_cable.kernels.cable_derivatives` (∂L/∂q),
 :mod:`~drake_cable.kernels.tick` (every kinematic term of one tick in one call),
+:mod:`~drake_cable.kernels.dynamics` (M, C(q, q̇)q̇, G from the joint frames; not yet in the tick),
 :mod:`~drake_cable.kernels.rotations`, :mod:`~drake_cable.kernels.tracking`,
 :mod:`~drake_cable.kernels.segments`, :mod:`~drake_cable.kernels.small_linalg` (a thin SVD),
 :mod:`~drake_cable.kernels.avoidance` (manipulability,
