@@ -2,7 +2,8 @@
 drake_cable/model/dynamics_tables.py and the check of drake_cable/model/dynamics_coverage.py)
 against Drake's CalcMassMatrix, CalcBiasTerm and −CalcGravityGeneralizedForces in model order:
 the bundled robots, every joint type in rotated frames (tests/model_cases.py), a branching
-tree, multibody files with welded bodies, and every robot of CASPR's library that loads.
+tree, a model with fixed (welded) bodies merged into their hosts, multibody files, and every
+robot of CASPR's library that loads.
 
 Two comparisons: the kernel fed with Drake's own body poses and joint frames (the dynamics
 alone: 1e-12 of each term's norm on every robot), and the kernel fed with the compiled
@@ -40,6 +41,7 @@ from drake_cable.model.plant import PlantInfo
 from tests.caspr_fixtures import caspr_reference
 from tests.conftest import TEST_MODELS
 from tests.model_cases import all_joint_cases
+from tests.test_model_fixed_bodies import welded_model
 from tests.test_model_multibody_file import head_model, mjcf_model, planar_model
 
 TOL = 1e-12
@@ -75,6 +77,7 @@ def all_robots(tmp_path_factory):
     out = {name: dc.load_robot(name) for name in ("bmarm", "spiderarm", "fastkit_planar", "acrobot_cables")}
     out.update({f"case:{k}": dc.load_robot(parse_spec(v, f"{k}.yaml")) for k, v in all_joint_cases().items()})
     out["branching"] = dc.load_robot(TEST_MODELS / "branching.yaml")
+    out["welded"] = dc.load_robot(parse_spec(welded_model(), "welded.yaml"))  # fixed bodies merged
     for name, model in (("planar_urdf", planar_model()), ("head_sdf", head_model()), ("mjcf", mjcf_model())):
         out[f"multibody:{name}"] = dc.load_robot(parse_spec(model, "mb.yaml"))
     out.update(_library_robots(tmp_path_factory.mktemp("caspr")))
