@@ -210,3 +210,34 @@ def test_cable_jacobian_derivative_matches_central_differences(robots, branching
             ]
         )
         assert np.abs(D - fd).max() < 1e-8 * max(1.0, np.abs(fd).max()), robot.name
+
+
+def test_the_tick_uses_the_compiled_dynamics_where_they_cover_the_robot(robots, branching, monkeypatch):
+    """M, C, G of a tick come from the compiled kernel, written into the workspace's own arrays
+    (no Drake call); a robot the coverage check refuses keeps Drake's terms, with the reason."""
+    import drake_cable as dc
+    import drake_cable.model.robot as robot_module
+
+    rng = np.random.default_rng(9)
+    for robot in all_robots(robots, branching):
+        assert robot.dynamics_problem is None, robot.name
+        terms = robot.tick_workspace()
+        arrays = (terms.M, terms.C, terms.G)
+        for _ in range(3):
+            q, v = random_q(robot, rng), rng.uniform(-1, 1, robot.n)
+            robot.update_tick_terms(terms, q, v)
+            assert all(a is b for a, b in zip((terms.M, terms.C, terms.G), arrays))
+            np.testing.assert_allclose(terms.M, robot.mass_matrix(q), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(terms.C, robot.bias(q, v), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(terms.G, robot.gravity(q), rtol=1e-12, atol=1e-12)
+    monkeypatch.setattr(robot_module, "dynamics_coverage", lambda *args: "not covered (test)")
+    refused = dc.load_robot("bmarm")
+    assert refused.dynamics_problem == "not covered (test)"
+    q, v = random_q(refused, rng), rng.uniform(-1, 1, refused.n)
+    t = refused.tick_workspace()
+    buffer_M = t.M
+    refused.update_tick_terms(t, q, v)
+    assert t.M is not buffer_M and not np.any(buffer_M)  # Drake's array; the kernel wrote nothing
+    np.testing.assert_array_equal(t.M, refused.mass_matrix(q))
+    np.testing.assert_array_equal(t.C, refused.bias(q, v))
+    np.testing.assert_array_equal(t.G, refused.gravity(q))

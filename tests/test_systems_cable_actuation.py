@@ -188,3 +188,41 @@ def test_the_calc_passes_its_kernel_exactly_the_types_the_entry_point_was_compil
     expected = np.zeros(robot.plant.num_velocities())
     applied_generalized_forces(cables._data, passed[1], act, expected)
     np.testing.assert_array_equal(cables.GetOutputPort("generalized_forces").Eval(ctx), expected)
+
+
+def test_only_the_joints_on_a_cable_path_are_computed_and_the_forces_do_not_change(robots, branching):
+    """The force kernel skips the kinematics of joints that move no attachment (the SpiderArm's
+    arm): the subset is parents-first and closed under parents, and the generalized force is
+    bit for bit that of the whole tree (``cable_generalized_forces_at``)."""
+    from drake_cable.kernels.cables import cable_generalized_forces_at
+    from drake_cable.systems.cable_actuation import _path_order
+
+    rng = np.random.default_rng(11)
+    for robot in list(robots.values()) + [branching]:
+        tree = robot.kinematic_tree
+        tables = robot.cable_tables.kernel
+        order = _path_order(tree.kernel_arguments[0], tables.group_on_path)
+        on_path = np.asarray(tables.group_on_path).any(axis=0)
+        assert sorted(order) == list(np.flatnonzero(on_path))
+        position = {k: i for i, k in enumerate(order)}
+        for k in order:  # every ancestor is in the subset, before its child
+            j = tree.parent[k]
+            assert j < 0 or (j in position and position[j] < position[k])
+        if robot is robots["spiderarm"]:
+            assert len(order) == 6 < robot.n  # the cables move the base's joints only
+        system = CableActuation(robot)
+        for q, _ in random_states(robot, seed=int(rng.integers(1000)), count=4):
+            f = rng.uniform(1.0, 50.0, robot.m)
+            a = np.concatenate([f, np.zeros(robot.p)])
+            x = np.concatenate([robot.info.to_drake_q(q), np.zeros(robot.plant.num_velocities())])
+            out = np.zeros(robot.plant.num_velocities())
+            assert system._kernel(system._data, x, a, out)
+            whole = cable_generalized_forces_at(
+                q,
+                tree.kernel_arguments,
+                tables.group_joint,
+                tables.group_on_path,
+                tables.geometry_arguments,
+                f,
+            )
+            np.testing.assert_array_equal(robot.info.from_drake_v(out), whole)

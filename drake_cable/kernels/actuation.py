@@ -22,7 +22,9 @@ from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: The cable force system's bundle: model → Drake indices (q_index, v_index), the Drake
 #: velocities of the direct actuators, m, whether cables act on this port (``with_cables``),
-#: the joint tree (``KinematicTree.kernel_arguments``), the cable routing (group_joint,
+#: the joint tree (``KinematicTree.kernel_arguments``), the joints on some cable's path
+#: parents-first (``path_order``: the others move no attachment, so their kinematics are
+#: skipped), the cable routing (group_joint,
 #: group_on_path, ``CableTables.geometry_arguments`` without m), and scratch.
 ACTUATION_FIELDS = [
     "q_index",
@@ -31,6 +33,7 @@ ACTUATION_FIELDS = [
     "m",
     "with_cables",
     *JOINT_ARGUMENTS,
+    "path_order",
     "group_joint",
     "group_on_path",
     *ROUTING_ARGUMENTS,
@@ -73,7 +76,7 @@ def applied_generalized_forces(d, x, a, out):
         q = d.q
         for i in range(d.q_index.shape[0]):
             q[i] = x[d.q_index[i]]
-        joint_kinematics_into(q, d.order, d.parent, d.frame, d.axis, d.kind, d.R, d.p, d.a, d.o)
+        joint_kinematics_into(q, d.path_order, d.parent, d.frame, d.axis, d.kind, d.R, d.p, d.a, d.o)
         body_poses_into(d.R, d.p, d.group_joint, d.X)
         cable_geometry_into(
             d.X,

@@ -41,12 +41,13 @@ def joint_kinematics_into(q, order, parent, frame, axis, kind, R, p, a, o):
     ``KinematicTree.kernel_arguments``: ``order`` lists joints parents-first; ``parent`` is the
     joint carrying each joint's parent body (−1: the world); ``frame`` (n, 3, 4) is [R_PF | location];
     ``kind`` is 1 for revolute joints, 0 for prismatic ones, plus 2 where R_PF is not the identity.
+    ``order`` may also be a parents-first subset that holds every ancestor of its joints (e.g. the
+    joints on some cable's path): only its joints' entries are written.
     Written with scalar loops (no temporaries): it runs at every integrator stage."""
-    n = q.shape[0]
     Rp = np.empty((3, 3))
     Rr = np.empty((3, 3))
     pp = np.empty(3)
-    for idx in range(n):
+    for idx in range(order.shape[0]):
         k = order[idx]
         j = parent[k]
         if j < 0:

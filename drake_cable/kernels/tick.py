@@ -1,11 +1,13 @@
-"""Every kinematic term of one control tick in one compiled call (what
-:meth:`~drake_cable.model.robot.CableRobot.update_tick_terms` needs besides Drake's M, C, G).
+"""Every model term of one control tick in one compiled call (what
+:meth:`~drake_cable.model.robot.CableRobot.update_tick_terms` computes).
 
 From (q, q̇): the joint kinematics, the cable points, lengths, point Jacobians and L, the
 actuation matrix B = [−Lᵀ, A], the operational coordinates x, J and J̇q̇ (points' selected
 world axes, then the selected angles of the oriented frame; see
 :mod:`drake_cable.model.operational_space`), the cable and link segments, and the state in
-Drake's order for the plant context. The robot's tables come in one bundle
+Drake's order for the plant context, and, where the compiled dynamics cover the robot
+(``with_dynamics``, :mod:`drake_cable.model.dynamics_coverage`), M, C(q, q̇)q̇ and G
+(:func:`drake_cable.kernels.dynamics.dynamics_terms_into`). The robot's tables come in one bundle
 (:data:`TickStatic`), the outputs and scratch arrays in another (:data:`TickBuffers`); nothing
 is allocated.
 """
@@ -16,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from drake_cable.kernels.cables import ROUTING_ARGUMENTS, cable_geometry_into, cable_jacobian_rows_into
+from drake_cable.kernels.dynamics import dynamics_terms_into
 from drake_cable.kernels.kinematics import (
     JOINT_ARGUMENTS,
     angular_jacobian_and_bias_into,
@@ -31,8 +34,10 @@ from drake_cable.kernels.structs import define_struct, use_constructor
 
 #: A robot's tables for the tick: the joint tree (``KinematicTree.kernel_arguments``, revolute,
 #: ancestor_or_self), the cable routing (``CableTables``), the direct actuation matrix A (n, p),
-#: the operational space (``OperationalSpace.kernel_arguments``), the body segments and the
-#: model → Drake coordinate indices.
+#: the operational space (``OperationalSpace.kernel_arguments``), the body segments, the
+#: model → Drake coordinate indices, and the mass properties of the compiled dynamics
+#: (``DynamicsTables.kernel_arguments`` after the tree's order, parent, revolute; used only
+#: where ``with_dynamics``).
 TICK_STATIC_FIELDS = [
     *JOINT_ARGUMENTS,
     "revolute",
@@ -55,6 +60,11 @@ TICK_STATIC_FIELDS = [
     "segment_local",
     "q_index",
     "v_index",
+    "with_dynamics",
+    "mass",
+    "com",
+    "inertia",
+    "gravity",
 ]
 TickStaticType, TickStatic = define_struct("TickStatic", TICK_STATIC_FIELDS, __name__)
 
@@ -69,7 +79,8 @@ use_constructor(TickStatic, _new_tick_static)
 
 #: The tick's outputs (the arrays of a :class:`~drake_cable.model.tick_terms.TickTerms`) and
 #: scratch: joint rotations R and positions p, group poses X, segment unit vectors u and
-#: lengths, a point's Jacobian and bias, the angular Jacobian and bias, the angles.
+#: lengths, a point's Jacobian and bias, the angular Jacobian and bias, the angles; M, C, G
+#: and the dynamics' scratch (written only where ``TickStatic.with_dynamics``).
 TICK_BUFFER_FIELDS = [
     "x_drake",
     "R",
@@ -96,6 +107,10 @@ TICK_BUFFER_FIELDS = [
     "bias_w",
     "point",
     "angles",
+    "M",
+    "C",
+    "G",
+    "dynamics_work",
 ]
 TickBuffersType, TickBuffers = define_struct("TickBuffers", TICK_BUFFER_FIELDS, __name__)
 
@@ -113,7 +128,8 @@ use_constructor(TickBuffers, _new_tick_buffers)
 def tick_kinematics(st, out, q, v):
     """Fill ``out`` (:data:`TickBuffers`) from (q, q̇) with the tables ``st``
     (:data:`TickStatic`); link segments only if ``out.link_segments`` has rows, the
-    orientation rows (and ``out.R_op``) only if ``st.angle_axes`` is not empty. Returns whether
+    orientation rows (and ``out.R_op``) only if ``st.angle_axes`` is not empty, M, C, G only if
+    ``st.with_dynamics``. Returns whether
     the cable lengths and L are finite (the cable geometry is defined at q)."""
     n = q.shape[0]
     m = out.L.shape[0]
@@ -196,6 +212,25 @@ def tick_kinematics(st, out, q, v):
         cs[s, 1] = P[st.seg_end[s]]
     if out.link_segments.shape[0] > 0:
         segment_points_into(R, p, st.segment_joint, st.segment_local, out.link_segments)
+    if st.with_dynamics:
+        dynamics_terms_into(
+            st.order,
+            st.parent,
+            st.revolute,
+            st.mass,
+            st.com,
+            st.inertia,
+            st.gravity,
+            R,
+            p,
+            a,
+            o,
+            v,
+            out.dynamics_work,
+            out.M,
+            out.C,
+            out.G,
+        )
     nq = st.q_index.shape[0]
     xd = out.x_drake
     for i in range(nq):

@@ -25,11 +25,14 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from drake_cable.errors import CableGeometryError
 from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative
 from drake_cable.kernels.cables import cable_generalized_forces_at
+from drake_cable.kernels.dynamics import WORK_COLUMNS as DYNAMICS_WORK_COLUMNS
 from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.kinematics import body_poses, joint_kinematics, point_jacobian
 from drake_cable.kernels.tick import TICK_BUFFER_FIELDS, TickBuffers, TickStatic, tick_kinematics
 from drake_cable.model.cable_tables import build_cable_tables
 from drake_cable.model.cables import CableRouting, CableState
+from drake_cable.model.dynamics_coverage import dynamics_coverage
+from drake_cable.model.dynamics_tables import build_dynamics_tables
 from drake_cable.model.kinematic_tree import build_kinematic_tree
 from drake_cable.model.loader import load_spec
 from drake_cable.model.model_checks import check_cable_geometry, check_mass_matrix, geometry_problem
@@ -67,6 +70,10 @@ class CableRobot:
             of L used for the manipulability measure).
         cable_affected_coordinates: indices of the coordinates the cable lengths depend on.
         link_segment_bodies: names of the bodies that carry a segment (model order).
+        dynamics_problem: None when the control tick's M, C, G come from the compiled dynamics
+            (:mod:`drake_cable.kernels.dynamics`, checked against the plant when the robot is
+            built, :func:`~drake_cable.model.dynamics_coverage.dynamics_coverage`); else why
+            not, and the tick asks the Drake plant.
     """
 
     def __init__(self, spec: RobotSpec, *, time_step: float = 0.0):
@@ -118,6 +125,8 @@ class CableRobot:
         tree_kernel = self._kernel_tree
         order, parent, frame, axis, kind = self._tree_arguments
         tk = tables.kernel
+        dynamics = build_dynamics_tables(spec, tree)
+        self.dynamics_problem = dynamics_coverage(self.info, dynamics, self.q_initial)
         self._tick_static = TickStatic(
             order,
             parent,
@@ -135,6 +144,8 @@ class CableRobot:
             np.ascontiguousarray(self._segment_points, dtype=float).reshape(-1, 2, 3),
             np.asarray(self.info.q_index, dtype=np.int64),
             np.asarray(self.info.v_index, dtype=np.int64),
+            self.dynamics_problem is None,
+            *dynamics.kernel_arguments[3:],
         )
         self._q_key: bytes | None = None
         self._v_key: bytes | None = None
@@ -350,9 +361,10 @@ class CableRobot:
         return self._cols(J).reshape(len(pts), 3, self.n)
 
     def tick_terms(self, q, v, *, link_segments: bool = True) -> TickTerms:
-        """Every term of one control tick at (q, v), in fresh arrays: M, C, G from the plant (one
-        context update), the kinematics (cables, operational space, segments) from the compiled
-        joint-tree kinematics (:func:`drake_cable.kernels.tick.tick_kinematics`)."""
+        """Every term of one control tick at (q, v), in fresh arrays: the kinematics (cables,
+        operational space, segments) and M, C, G from the compiled joint-tree kernels
+        (:func:`drake_cable.kernels.tick.tick_kinematics`; M, C, G from the plant, one context
+        update, where :attr:`dynamics_problem` says the compiled dynamics do not cover it)."""
         q = self._check("q", q, self.n)
         v = self._check("v", v, self.n)
         return self.update_tick_terms(self.tick_workspace(link_segments=link_segments), q, v)
@@ -390,15 +402,19 @@ class CableRobot:
             "bias_w": np.zeros(3),
             "point": np.zeros(3),
             "angles": np.zeros(3),
+            "M": np.zeros((n, n)),
+            "C": np.zeros(n),
+            "G": np.zeros(n),
+            "dynamics_work": np.zeros((n, DYNAMICS_WORK_COLUMNS)),
         }
         q, v = np.zeros(n), np.zeros(n)
         buffers = TickBuffers(*(arrays[name] for name in TICK_BUFFER_FIELDS))
         return TickTerms(
             q=q,
             v=v,
-            M=np.zeros((n, n)),
-            C=np.zeros(n),
-            G=np.zeros(n),
+            M=arrays["M"],
+            C=arrays["C"],
+            G=arrays["G"],
             L=arrays["L"],
             lengths=arrays["lengths"],
             B=arrays["B"],
@@ -420,7 +436,9 @@ class CableRobot:
 
     def update_tick_terms(self, terms: TickTerms, q: np.ndarray | None, v: np.ndarray | None) -> TickTerms:
         """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
-        it: one compiled call for the kinematics, then M, C, G from one plant context update.
+        it: one compiled call for the kinematics and, where they cover the robot
+        (:attr:`dynamics_problem` is None), the compiled M, C, G, written into the workspace's
+        arrays; else M, C, G from one plant context update (new arrays).
         ``q`` and ``v`` (n,) are copied into the workspace's own ``terms.q``, ``terms.v`` (None:
         they are there already; the control tick's path: no other checks)."""
         if q is not None:
@@ -428,6 +446,8 @@ class CableRobot:
         if v is not None:
             np.copyto(terms.v, v)
         terms.cables_finite = terms.kinematics(self._tick_static, terms.buffers, terms.q, terms.v)
+        if self.dynamics_problem is None:
+            return terms
         ctx = self._ctx
         plant = self.plant
         plant.SetPositionsAndVelocities(ctx, terms.x_drake)
