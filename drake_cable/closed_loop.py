@@ -7,6 +7,10 @@ if no actuation within its bounds (f_min ≤ f ≤ f_max, the joint efforts' lim
 rest, the diagram records the named failure ``infeasible start pose`` and the run loop reports it
 as the run's outcome without a tick.
 
+The reference is sampled at the control ticks when the diagram is built (a C++ source, no
+Python per tick), so a diagram runs its scenario's duration as it was then: a longer run needs
+a new diagram.
+
 ``build_closed_loop(scenario)`` returns a :class:`CableRobotDiagram` that holds the systems, a
 :class:`~pydrake.systems.analysis.Simulator` configured as the scenario says, and a saved initial
 context, so that many runs (ILC rollouts) reuse one diagram: reset with
@@ -32,7 +36,7 @@ from drake_cable.model.statics import minimum_norm_actuation, static_imbalance
 from drake_cable.station import Station, make_station
 from drake_cable.systems.controller import ReactiveController
 from drake_cable.systems.estimator import ForwardKinematicsEstimator
-from drake_cable.systems.reference_source import TrajectorySource
+from drake_cable.systems.reference_source import sampled_reference
 from drake_cable.trajectories import Trajectory, make_trajectory
 
 __all__ = ["INFEASIBLE_START", "CableRobotDiagram", "build_closed_loop", "initial_configuration", "preflight"]
@@ -57,6 +61,9 @@ class CableRobotDiagram:
             hardware adds ``hardware_status``, ``measured_lengths``, ``measured_tensions``,
             ``commanded_lengths``.
         preflight_failure: the reason the run cannot start (see :func:`preflight`), or None.
+        reference_ticks: the ticks the reference source was sampled for (0 … this,
+            :func:`~drake_cable.systems.reference_source.sampled_reference`): the run's length
+            when the diagram was built.
     """
 
     scenario: Scenario
@@ -70,6 +77,7 @@ class CableRobotDiagram:
     simulator: Simulator
     loggers: dict
     initial_context: object
+    reference_ticks: int
     estimator: ForwardKinematicsEstimator | None = None
     preflight_failure: str | None = None
 
@@ -160,9 +168,16 @@ def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, 
         q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n)
     )
     builder.AddSystem(controller)
-    source = builder.AddSystem(TrajectorySource(trajectory))
+    source = builder.AddSystem(
+        sampled_reference(trajectory, controller.period, reference_ticks(scenario, controller.period))
+    )
     source.set_name("reference")
     return controller, source
+
+
+def reference_ticks(scenario: Scenario, period: float) -> int:
+    """The control ticks of a whole run of ``scenario`` (the reference is sampled at 0 … this)."""
+    return max(1, int(round(scenario.run_duration() / period)))
 
 
 def _estimator(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, period: float):
@@ -262,6 +277,7 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
         simulator=simulator,
         loggers=loggers,
         initial_context=context.Clone(),
+        reference_ticks=reference_ticks(scenario, period),
         estimator=estimator,
         preflight_failure=None if hardware else preflight(robot, q0, a0),
     )

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
-from drake_cable.closed_loop import CableRobotDiagram
+from drake_cable.closed_loop import CableRobotDiagram, reference_ticks
 from drake_cable.control.diagnostics import DIAGNOSTIC_FIELDS, FIELD, OK
 from drake_cable.errors import DrakeCableError
 from drake_cable.kernels.qp import all_finite
@@ -54,31 +54,42 @@ def _progress_bar(total: int, label: str, enabled: bool):
     return tqdm(total=total, desc=label, unit="tick", leave=False, mininterval=0.5)
 
 
-def _check_tick(built: CableRobotDiagram, diagnostics: np.ndarray, q: np.ndarray, estimator) -> str | None:
-    """The failure reason after one tick, or None (``estimator``: its diagnostics, or None)."""
-    if estimator is not None:
-        est = EstimatorDiagnostics(estimator)
-        if est.converged < 0.5:
-            return f"state estimator did not converge (length residual {est.residual:.3g} m)"
-    status = diagnostics[FIELD.status]  # by index: this runs every tick
-    if status != OK:
-        return f"controller: {built.controller.law.describe(status, diagnostics[FIELD.solver_flag])}"
-    if not all_finite(q):
-        return "non-finite plant state"
-    limit = built.scenario.simulation.max_tracking_error
-    error = diagnostics[FIELD.tracking_error]
-    if error > limit:
-        return f"tracking error {error:.3g} m exceeds max_tracking_error {limit:g} m"
-    interference = built.scenario.controller.interference
-    delta_min = diagnostics[FIELD.delta_min]
-    if interference.enabled and delta_min < interference.hard_limit:
-        return f"cable-link distance {delta_min:.4g} m below the hard limit {interference.hard_limit:g} m"
-    return None
+class _TickCheck:
+    """The failure reason after one tick, or None: the scenario's limits looked up once per run
+    (this runs every tick)."""
+
+    __slots__ = ("describe", "limit", "hard_limit")
+
+    def __init__(self, built: CableRobotDiagram):
+        self.describe = built.controller.law.describe
+        self.limit = built.scenario.simulation.max_tracking_error
+        interference = built.scenario.controller.interference
+        self.hard_limit = interference.hard_limit if interference.enabled else None
+
+    def __call__(self, diagnostics: np.ndarray, q: np.ndarray, estimator) -> str | None:
+        """``diagnostics``: the controller's vector; ``q``: the plant's (or estimated) state;
+        ``estimator``: the estimator's diagnostics, or None."""
+        if estimator is not None:
+            est = EstimatorDiagnostics(estimator)
+            if est.converged < 0.5:
+                return f"state estimator did not converge (length residual {est.residual:.3g} m)"
+        status = diagnostics[FIELD.status]  # by index
+        if status != OK:
+            return f"controller: {self.describe(status, diagnostics[FIELD.solver_flag])}"
+        if not all_finite(q):
+            return "non-finite plant state"
+        error = diagnostics[FIELD.tracking_error]
+        if error > self.limit:
+            return f"tracking error {error:.3g} m exceeds max_tracking_error {self.limit:g} m"
+        delta_min = diagnostics[FIELD.delta_min]
+        if self.hard_limit is not None and delta_min < self.hard_limit:
+            return f"cable-link distance {delta_min:.4g} m below the hard limit {self.hard_limit:g} m"
+        return None
 
 
 def tick_count(built: CableRobotDiagram) -> int:
     """Control ticks of a whole run."""
-    return max(1, int(round(built.scenario.run_duration() / built.period)))
+    return reference_ticks(built.scenario, built.period)
 
 
 def _advance(simulator, t: float) -> str | None:
@@ -123,6 +134,11 @@ def simulate(
     """Run ``built``'s scenario once from its initial state (θ from the scenario unless given).
     Hardware: ``on_start`` is called (no arguments) once the arm answered and the loop runs."""
     n_ticks = tick_count(built)
+    if n_ticks > built.reference_ticks:
+        raise ValueError(
+            f"{built.scenario.name}: the run is {n_ticks} ticks long but the diagram's reference was "
+            f"sampled for {built.reference_ticks} (the duration grew after build_closed_loop): build it again"
+        )
     period = built.period
     built.reset(theta)
     simulator = built.simulator
@@ -142,6 +158,10 @@ def simulate(
     if built.preflight_failure is not None:  # the start pose cannot be held: no tick is run
         failure_reason, failure_time = built.preflight_failure, 0.0
     bar = None
+    check = _TickCheck(built)
+    # The controller's diagnostics as a view of its discrete state: the simulator copies each
+    # update into the same storage, so the view reads every tick's values without a call.
+    diag = ctrl_context.get_discrete_state(1).get_value()
     wall0 = time.perf_counter()
     try:
         if session is not None:
@@ -155,10 +175,9 @@ def simulate(
                 if failure_reason is not None:
                     failure_time = context.get_time()
                     break
-                diag = ctrl_context.get_discrete_state(1).get_value()
                 est = built.estimator.GetOutputPort("diagnostics").Eval(est_context) if est_context else None
-                reason = (session.check(k * period) if session is not None else None) or _check_tick(
-                    built, diag, state(), est
+                reason = (session.check(k * period) if session is not None else None) or check(
+                    diag, state(), est
                 )
                 if reason is not None:
                     failure_reason, failure_time = reason, (k - 1) * period

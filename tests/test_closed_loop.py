@@ -166,3 +166,20 @@ def test_a_run_does_per_step_only_the_cable_forces_and_per_tick_the_rest(monkeyp
         np.testing.assert_allclose(
             times, built.period * np.arange(ticks + 1), rtol=0, atol=1e-12, err_msg=name
         )
+
+
+def test_a_run_longer_than_the_sampled_reference_is_refused_by_name():
+    """The reference is sampled for the scenario's duration when the diagram is built: a run
+    made longer afterwards is an error that says so, never a silently held reference."""
+    from drake_cable.closed_loop import build_closed_loop
+    from drake_cable.run_loop import simulate
+
+    scenario = load_scenario("bmarm_star")
+    scenario.duration = 0.1
+    built = build_closed_loop(scenario)
+    assert built.reference_ticks == 10
+    scenario.duration = 0.05  # shorter runs are fine
+    assert len(simulate(built).trace["t"]) == 5
+    scenario.duration = 0.2
+    with pytest.raises(ValueError, match="sampled for 10.*build it again"):
+        simulate(built)

@@ -62,3 +62,23 @@ def test_the_jacobi_svd_of_cable_jacobians(robots, name):
     for _ in range(20):
         q = robot.q_initial + 0.3 * rng.uniform(-1, 1, robot.n)
         check_against_lapack(np.ascontiguousarray(robot.tick_terms(q, np.zeros(robot.n)).L))
+
+
+def test_the_compiled_sums_are_numpys_bit_for_bit():
+    """``add_into`` / ``add_scaled_into`` (the avoidance terms' combination) round like numpy's
+    ``out += x`` and ``out += w * x``: each product first, then the sum."""
+    from drake_cable.kernels.small_linalg import add_into, add_scaled_into
+
+    rng = np.random.default_rng(12)
+    for _ in range(200):
+        n = int(rng.integers(1, 30))
+        out, x = rng.standard_normal(n) * 10.0 ** rng.integers(-8, 8), rng.standard_normal(n)
+        w = float(rng.uniform(-3.0, 3.0)) * 10.0 ** float(rng.integers(-12, 3))
+        expected = out.copy()
+        expected += w * x
+        got = out.copy()
+        add_scaled_into(got, w, x)
+        assert np.array_equal(got, expected)
+        expected += x
+        add_into(got, x)
+        assert np.array_equal(got, expected)

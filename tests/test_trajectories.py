@@ -397,3 +397,26 @@ def test_angle_rows_follow_the_orientation_path_with_world_angular_velocity():
             np.testing.assert_allclose(got, want, atol=1e-15)
         for got, want in zip(subset.evaluate(t), (x[[0, 5]], xd[[0, 5]], xdd[[0, 5]])):
             np.testing.assert_allclose(got, want, atol=1e-15)
+
+
+@pytest.mark.parametrize("make", [lambda: star_trajectory(START), pose_trajectory])
+def test_the_sampled_reference_is_the_sources_value_at_every_tick(make):
+    """The closed loop's C++ source of the samples at k·T gives, at each tick, exactly what
+    ``TrajectorySource`` gives there (bit for bit), and holds it between ticks."""
+    from drake_cable.systems.reference_source import sampled_reference
+
+    traj = make()
+    period, ticks = 0.01, 250
+    sampled, exact = sampled_reference(traj, period, ticks), TrajectorySource(traj)
+    s_ctx, e_ctx = sampled.CreateDefaultContext(), exact.CreateDefaultContext()
+    for k in range(ticks + 1):
+        s_ctx.SetTime(k * period)
+        e_ctx.SetTime(k * period)
+        assert np.array_equal(
+            sampled.get_output_port().Eval(s_ctx), exact.GetOutputPort("reference").Eval(e_ctx)
+        )
+    s_ctx.SetTime(3.5 * period)
+    e_ctx.SetTime(3 * period)
+    assert np.array_equal(sampled.get_output_port().Eval(s_ctx), exact.GetOutputPort("reference").Eval(e_ctx))
+    with pytest.raises(TrajectoryError):
+        sampled_reference("not a trajectory", period, ticks)

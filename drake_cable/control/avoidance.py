@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_cable.config.controller import AVOIDANCE_FORMS
+from drake_cable.kernels.small_linalg import add_into, add_scaled_into
 
 __all__ = [
     "AVOIDANCE_FORMS",
@@ -104,11 +105,11 @@ def combine(results: list[AvoidanceResult], n: int, form: str = "paper") -> np.n
     """q̈_A = Σ_i w_i q̈_a,i, or that sum divided by n for ``form="caspr"`` (zero when there is
     no avoidance function)."""
     qdd = np.zeros(n)
-    for r in results:
+    for r in results:  # compiled sums: numpy's small-array dispatch costs more than the sum
         if r.weight == 1.0:  # 1.0 · q̈_a is q̈_a itself: no product
-            qdd += r.qdd
+            add_into(qdd, np.ascontiguousarray(r.qdd, dtype=float))
         elif r.weight > 0.0:
-            qdd += r.weight * r.qdd
+            add_scaled_into(qdd, float(r.weight), np.ascontiguousarray(r.qdd, dtype=float))
     if form == "caspr":
         qdd /= n
     return qdd

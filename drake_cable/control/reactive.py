@@ -36,7 +36,7 @@ from drake_cable.control.diagnostics import (
     NONFINITE,
     OK,
     STATUS_NAMES,
-    new_diagnostics,
+    new_diagnostics_list,
 )
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
@@ -197,7 +197,7 @@ class ReactiveLaw:
         :attr:`terms` are overwritten by the next tick."""
         t0 = time.perf_counter()
         robot = self.robot
-        diag = new_diagnostics()
+        diag = new_diagnostics_list()  # a list until the result is made (see new_diagnostics_list)
         nz = robot.n + robot.m + robot.p
         terms = self.terms  # the inputs into the law's own arrays (fixed types for the kernels)
         try:
@@ -256,7 +256,7 @@ class ReactiveLaw:
             return self._failed(FAILED, f"{self.backend.name}: non-finite solution", diag, t0, nz, results)
         diag[_EOM_RESIDUAL] = residual
         diag[_TICK_TIME] = time.perf_counter() - t0
-        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag, results)
+        return StepResult(sol.z[n:], sol.z[:n], OK, "", np.array(diag, dtype=float), results)
 
     def describe(self, status: int, flag: float) -> str:
         """A failure's reason from its status code and the solver's exit flag."""
@@ -273,4 +273,4 @@ class ReactiveLaw:
         diag[_TICK_TIME] = time.perf_counter() - t0
         n = self.robot.n
         nan = np.full(nz, np.nan)
-        return StepResult(nan[n:], nan[:n], status, reason, diag, results)
+        return StepResult(nan[n:], nan[:n], status, reason, np.array(diag, dtype=float), results)

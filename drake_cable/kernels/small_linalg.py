@@ -29,6 +29,21 @@ def mat_vec_into(A, x, out):
 
 
 @njit(cache=True)
+def add_into(out, x):
+    """out += x, element by element (numpy's ``out += x``, without its per-call dispatch)."""
+    for i in range(out.shape[0]):
+        out[i] += x[i]
+
+
+@njit(cache=True)
+def add_scaled_into(out, w, x):
+    """out += w·x, element by element, each product rounded before the sum (numpy's
+    ``out += w * x``, without its temporary and per-call dispatch)."""
+    for i in range(out.shape[0]):
+        out[i] += w * x[i]
+
+
+@njit(cache=True)
 def mat_t_vec_into(A, x, out):
     """out = Aᵀ x for the first out.shape[0] columns of A and x.shape[0] rows (sums left to
     right from 0)."""

@@ -78,5 +78,5 @@ class ReactiveController(LeafSystem):
         theta = context.get_numeric_parameter(self._theta_index).CopyToVector()
         result = self.law.step(x[:n], x[n:], self._reference.Eval(context), theta, context.get_time())
         if result.status == OK:
-            discrete_state.get_mutable_vector(self._a).SetFromVector(result.a)
-        discrete_state.get_mutable_vector(self._diag).SetFromVector(result.diagnostics)
+            discrete_state.set_value(self._a, result.a)
+        discrete_state.set_value(self._diag, result.diagnostics)

@@ -1,9 +1,15 @@
-"""`TrajectorySource`: a reference trajectory as a Drake LeafSystem (output ``reference``)."""
+"""A reference trajectory as a Drake system: :class:`TrajectorySource` (a LeafSystem, any
+time) and :func:`sampled_reference` (Drake's own source of the samples at the control ticks,
+what the closed loop uses: the controller and the loggers read the reference only at ticks,
+and a C++ source costs no Python call per tick).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.primitives import TrajectorySource as _DrakeTrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from drake_cable.errors import TrajectoryError
 from drake_cable.trajectories.base import Trajectory
@@ -38,3 +44,21 @@ class TrajectorySource(LeafSystem):
             if len(self._memo) < 1_000_000:
                 self._memo[t] = value
         output.SetFromVector(value)
+
+
+def sampled_reference(trajectory: Trajectory, period: float, ticks: int):
+    """Drake's ``TrajectorySource`` of a zero-order hold of [x_d; ẋ_d; ẍ_d] sampled at the
+    control ticks t_k = k·period [s], k = 0 … ``ticks`` (and one more break after the last).
+
+    At every t_k it outputs exactly ``TrajectorySource(trajectory)``'s value (the samples are
+    that evaluation at the same times: Drake's periodic ticks are k·period to the last bit);
+    between ticks it holds the last tick's sample, so it is only for systems that read the
+    reference at the ticks. Evaluating all samples here moves the trajectory's cost from the
+    first run to the build."""
+    if not isinstance(trajectory, Trajectory):
+        raise TrajectoryError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
+    if not (period > 0.0 and ticks >= 0):
+        raise ValueError(f"sampled_reference: period must be > 0 and ticks >= 0, got {period}, {ticks}")
+    times = np.arange(ticks + 2) * period
+    samples = np.array([np.concatenate(trajectory.evaluate(float(t))) for t in times])
+    return _DrakeTrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, samples.T))
