@@ -200,10 +200,10 @@ class ReactiveLaw:
         diag = new_diagnostics_list()  # a list until the result is made (see new_diagnostics_list)
         nz = robot.n + robot.m + robot.p
         terms = self.terms  # the inputs into the law's own arrays (fixed types for the kernels)
-        try:
-            np.copyto(terms.q, q)
-            np.copyto(terms.v, v)
-            np.copyto(self._reference, reference)
+        try:  # slice assignment: numpy's copyto (same broadcasting and errors) without its dispatch
+            terms.q[:] = q
+            terms.v[:] = v
+            self._reference[:] = reference
         except (ValueError, TypeError) as exc:
             raise ValueError(
                 f"step: q and v need {robot.n} numbers each and the reference {len(self._reference)} "
@@ -212,7 +212,7 @@ class ReactiveLaw:
         if not self._inputs_finite(terms.q, terms.v, self._reference):
             return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
-        np.copyto(self._d, theta[:n])
+        self._d[:] = theta[:n]
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
         robot.update_tick_terms(terms, None, None)
