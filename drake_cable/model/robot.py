@@ -8,11 +8,15 @@ Signs follow the paper's equations of motion (TCST 2023, eq. for the general EoM
 with C = C(q, q̇)q̇ (Drake's ``CalcBiasTerm``) and G the gradient of the potential energy
 (= −Drake's ``CalcGravityGeneralizedForces``). Units SI, world z up, gravity −9.81 z.
 
-M, C and G come from Drake's ``MultibodyPlant``; the kinematics of a control tick (cables,
-operational space, segments) from the compiled joint-tree kinematics on the robot's public
+The single queries (``mass_matrix``, ``bias``, ``gravity``, ...) ask Drake's ``MultibodyPlant``.
+A control tick (:meth:`CableRobot.tick_terms`, :meth:`CableRobot.update_tick_terms`) gets every
+term in one compiled call: the kinematics (cables, operational space, segments) from the
+joint-tree kinematics on the robot's public
 :class:`~drake_cable.model.kinematic_tree.KinematicTree` and
-:class:`~drake_cable.model.cable_tables.CableTables`. A control tick gets every term from one
-context update with :meth:`CableRobot.tick_terms`.
+:class:`~drake_cable.model.cable_tables.CableTables`, and M, C, G from the compiled dynamics
+(:mod:`drake_cable.kernels.dynamics`), which the robot checks against its plant when it is built
+(:func:`~drake_cable.model.dynamics_coverage.dynamics_coverage`); a robot they do not cover
+(``dynamics_problem`` says why) gets M, C, G from one plant context update instead.
 """
 
 from __future__ import annotations
