@@ -25,12 +25,7 @@ from pydrake.multibody.tree import RevoluteJoint, SpatialInertia, UnitInertia
 
 import drake_cable as dc
 from drake_cable.errors import ModelError
-from drake_cable.kernels.dynamics import (
-    WORK_COLUMNS,
-    DynamicsStatic,
-    dynamics_terms,
-    dynamics_terms_bundled,
-)
+from drake_cable.kernels.dynamics import dynamics_terms
 from drake_cable.kernels.kinematics import joint_kinematics
 from drake_cable.model.caspr import import_caspr_folder
 from drake_cable.model.dynamics_coverage import drake_terms, dynamics_coverage, kernel_terms
@@ -158,20 +153,21 @@ def test_the_coverage_check_accepts_every_robot(all_robots):
         assert dynamics_coverage(robot.info, tables, robot.q_initial) is None, name
 
 
-def test_the_bundled_entry_and_the_allocating_form_agree_bitwise(all_robots):
+def test_the_ticks_in_place_terms_and_the_allocating_form_agree_bitwise(all_robots):
+    """The control tick writes M, C, G into its workspace (``tick_kinematics``): whatever the
+    arrays held before, it gives the allocating form's values bit for bit."""
     robot = all_robots["spiderarm"]
     tables = build_dynamics_tables(robot.spec, robot.kinematic_tree)
-    st = DynamicsStatic(*tables.kernel_arguments)
     q, v = robot.q_initial + 0.1, np.linspace(-1.0, 1.0, robot.n)
+    terms = robot.tick_workspace()
+    for array in (terms.M, terms.C, terms.G):
+        array.fill(np.nan)  # stale contents must not matter
+    robot.update_tick_terms(terms, q, v)
     R, p, a, o = joint_kinematics(q, *robot.kinematic_tree.kernel_arguments)
-    n = robot.n
-    M, C, G = np.full((n, n), np.nan), np.full(n, np.nan), np.full(n, np.nan)
-    work = np.full((n, WORK_COLUMNS), np.nan)  # stale scratch must not matter
-    dynamics_terms_bundled(st, R, p, a, o, v, work, M, C, G)
     expected = dynamics_terms(*tables.kernel_arguments, R, p, a, o, v)
-    for x, y in zip((M, C, G), expected):
+    for x, y in zip((terms.M, terms.C, terms.G), expected):
         np.testing.assert_array_equal(x, y)
-    np.testing.assert_array_equal(M, M.T)
+    np.testing.assert_array_equal(terms.M, terms.M.T)
 
 
 def test_the_tables_hold_each_body_on_the_last_joint_of_its_stack(all_robots):

@@ -41,20 +41,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drake_cable.kernels.structs import define_struct, use_constructor
-
-#: The robot's tables of :func:`dynamics_terms_into`, in order (``DynamicsTables.kernel_arguments``).
+#: The robot's tables of :func:`dynamics_terms_into`, in order (``DynamicsTables.kernel_arguments``;
+#: the control tick's bundle holds them, :data:`drake_cable.kernels.tick.TickStatic`).
 DYNAMICS_ARGUMENTS = ["order", "parent", "revolute", "mass", "com", "inertia", "gravity"]
-DynamicsStaticType, DynamicsStatic = define_struct("DynamicsStatic", DYNAMICS_ARGUMENTS, __name__)
-
-
-@njit(cache=True)
-def _new_dynamics_static(*fields):
-    """A DynamicsStatic from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
-    return DynamicsStatic(*fields)
-
-
-use_constructor(DynamicsStatic, _new_dynamics_static)
 
 # Columns of the scratch array, per joint: ω, α, v, u (forward pass); F, N (backward pass);
 # the composite body's mass, centre and central inertia (xx, yy, zz, xy, xz, yz).
@@ -229,29 +218,6 @@ def dynamics_terms_into(order, parent, revolute, mass, com, inertia, gravity, R,
         P[_I + 4] += X[_I + 4] - mu * d0 * d2
         P[_I + 5] += X[_I + 5] - mu * d1 * d2
         P[_MASS] = total
-
-
-@njit(cache=True)
-def dynamics_terms_bundled(st, R, p, a, o, v, work, M, C, G):
-    """:func:`dynamics_terms_into` with the robot's tables in one :data:`DynamicsStatic` bundle."""
-    dynamics_terms_into(
-        st.order,
-        st.parent,
-        st.revolute,
-        st.mass,
-        st.com,
-        st.inertia,
-        st.gravity,
-        R,
-        p,
-        a,
-        o,
-        v,
-        work,
-        M,
-        C,
-        G,
-    )
 
 
 @njit(cache=True)
