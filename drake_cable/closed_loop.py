@@ -157,7 +157,8 @@ def preflight(robot: CableRobot, q0: np.ndarray, a0: np.ndarray | None) -> str |
 
 
 def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, trajectory, a0):
-    """The reactive controller (warmed up by one tick at q0) and the reference source."""
+    """The reactive controller (warmed up by one tick at q0), the reference source and the ticks
+    it was sampled for."""
     try:
         controller = ReactiveController(robot, scenario.controller, scenario.theta0(robot.n), a0, q0)
     except ValueError as exc:
@@ -168,11 +169,10 @@ def _controller(builder, scenario: Scenario, robot: CableRobot, q0: np.ndarray, 
         q0, np.zeros(robot.n), np.concatenate([*trajectory.evaluate(0.0)]), scenario.theta0(robot.n)
     )
     builder.AddSystem(controller)
-    source = builder.AddSystem(
-        sampled_reference(trajectory, controller.period, reference_ticks(scenario, controller.period))
-    )
+    ticks = reference_ticks(scenario, controller.period)
+    source = builder.AddSystem(sampled_reference(trajectory, controller.period, ticks))
     source.set_name("reference")
-    return controller, source
+    return controller, source, ticks
 
 
 def reference_ticks(scenario: Scenario, period: float) -> int:
@@ -215,7 +215,7 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
     trajectory = make_trajectory(scenario.trajectory, robot, q0, base_dir)
     a0 = minimum_norm_actuation(robot, q0)
     builder = DiagramBuilder()
-    controller, source = _controller(builder, scenario, robot, q0, trajectory, a0)
+    controller, source, ticks = _controller(builder, scenario, robot, q0, trajectory, a0)
     period = controller.period
     station = make_station(scenario, robot, q0, transport=transport, lcm=lcm, clock=clock)
     builder.AddSystem(station.diagram)
@@ -277,7 +277,7 @@ def build_closed_loop(scenario: Scenario, *, transport=None, lcm=None, clock=Non
         simulator=simulator,
         loggers=loggers,
         initial_context=context.Clone(),
-        reference_ticks=reference_ticks(scenario, period),
+        reference_ticks=ticks,
         estimator=estimator,
         preflight_failure=None if hardware else preflight(robot, q0, a0),
     )

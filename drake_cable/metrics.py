@@ -26,10 +26,7 @@ def _stat(values: np.ndarray) -> float | None:
 
 def tracking_errors(robot, x: np.ndarray, x_d: np.ndarray, rotations: np.ndarray | None) -> np.ndarray:
     """(N, r) errors e_k: x_d − x, with rotation-vector rows for the orientation rows."""
-    space = robot.operational_space
-    if not space.has_orientation:
-        return x_d - x
-    return _tracking_errors(x, rotations, x_d, space.tracking_orientation)
+    return _tracking_errors(x, rotations, x_d, robot.operational_space.tracking_orientation)
 
 
 def axis_names(robot) -> list[str]:

@@ -229,12 +229,8 @@ def collect_trace(built: CableRobotDiagram, n_ticks: int, failure_time: float | 
         q, v = state[:, : robot.n].copy(), state[:, robot.n :].copy()
     else:
         nq = built.plant.num_positions()
-        q = state[:, : robot.n].copy() if robot.info.identity else state[:, robot.info.q_index]
-        v = (
-            state[:, nq : nq + robot.n].copy()
-            if robot.info.identity
-            else state[:, nq + np.asarray(robot.info.v_index)]
-        )
+        q = robot.info.from_drake_q(state[:, :nq])
+        v = robot.info.from_drake_v(state[:, nq:])
     r = robot.r
     reference = rows("reference")
     x_d = reference[:, :r]

@@ -201,7 +201,7 @@ def test_only_the_joints_on_a_cable_path_are_computed_and_the_forces_do_not_chan
     for robot in list(robots.values()) + [branching]:
         tree = robot.kinematic_tree
         tables = robot.cable_tables.kernel
-        order = _path_order(tree.kernel_arguments[0], tables.group_on_path)
+        order = _path_order(tree.kernel_arguments[0], tables.path_joints)
         on_path = np.asarray(tables.group_on_path).any(axis=0)
         assert sorted(order) == list(np.flatnonzero(on_path))
         position = {k: i for i, k in enumerate(order)}

@@ -64,7 +64,7 @@ class ManipulabilityAvoidance:
             t.segment_cable,
             self.columns,
             # ∂L/∂q_j vanishes for a joint on no cable's path: ∇K's other rows are left at 0
-            np.flatnonzero(np.asarray(t.group_on_path).any(axis=0)).astype(np.int64),
+            t.path_joints,
             float(settings.k1),
             float(period),
             form == "caspr",

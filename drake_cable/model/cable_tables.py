@@ -91,6 +91,12 @@ class CableTables:
         return len(self.point_kind)
 
     @cached_property
+    def path_joints(self) -> np.ndarray:
+        """(·,) int64, ascending: the joints on some group's path, whose motion moves a body
+        carrying attachments (∂L/∂q and the cable forces' kinematics need no others)."""
+        return np.flatnonzero(np.asarray(self.group_on_path).any(axis=0)).astype(np.int64)
+
+    @cached_property
     def kernel(self) -> CableTables:
         """The same tables with writable copies of the arrays, for the compiled kernels (numba
         dispatches read-only arrays more slowly). Never modify them."""

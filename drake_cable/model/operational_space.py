@@ -107,14 +107,10 @@ class OperationalSpace:
 
     def coordinates_from_plant(self, context) -> tuple[np.ndarray, np.ndarray | None]:
         """(x, R_WF or None) at the configuration in the plant ``context``."""
-        if len(self._point_bodies) == 1 and (self.is_pose or not self.spec.angles):
-            X = self._point_bodies[0].EvalPoseInWorld(context).GetAsMatrix34()
-            R = X[:, :3]
-            point = R @ self._offset_columns[0][:, 0] + X[:, 3]
-            if self.is_pose:
-                R_op = R if self._rotation is None else R @ self._rotation
-                return np.concatenate([point, rotation_to_rpy(R_op)]), R_op
-            return (point if self._all_axes else point[self.point_rows[0]]), None
+        body = self.pose_body
+        if body is not None:  # one pose: the batched arithmetic on a batch of one
+            x, R_op = self.coordinates_from_poses(body.EvalPoseInWorld(context).GetAsMatrix34()[None])
+            return x[0], (None if R_op is None else R_op[0])
         parts = []
         for body, offset, rows in zip(self._point_bodies, self._offsets, self.point_rows):
             X = body.EvalPoseInWorld(context).GetAsMatrix34()

@@ -69,10 +69,12 @@ class PlantInfo:
         return out
 
     def from_drake_q(self, q_drake: np.ndarray) -> np.ndarray:
-        return q_drake if self.identity else q_drake[self.q_index]
+        """Model order of a Drake-order q (or of each row of a (k, nq) array)."""
+        return q_drake if self.identity else q_drake[..., self.q_index]
 
     def from_drake_v(self, v_drake: np.ndarray) -> np.ndarray:
-        return v_drake if self.identity else v_drake[self.v_index]
+        """Model order of a Drake-order v (or of each row of a (k, nv) array)."""
+        return v_drake if self.identity else v_drake[..., self.v_index]
 
 
 def _spatial_inertia(spec: RobotSpec, body: BodySpec) -> SpatialInertia:

@@ -307,9 +307,8 @@ class CableRobot:
             return x, R
         X_t = np.empty((N, 4, 3))  # the poses column-major, as GetAsMatrix34 returns them
         for k, q in enumerate(q_rows):
-            self.plant.SetPositions(self._ctx, self.info.to_drake_q(q))
+            self.set_state(q)
             X_t[k] = body.EvalPoseInWorld(self._ctx).GetAsMatrix34().T
-        self._q_key = q_rows[-1].tobytes()
         x, R = space.coordinates_from_poses(X_t.transpose(0, 2, 1))
         return x, (None if R is None else np.ascontiguousarray(R))
 

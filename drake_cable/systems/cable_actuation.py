@@ -41,11 +41,10 @@ from drake_cable.model.robot import CableRobot
 _ZERO3 = np.zeros(3)
 
 
-def _path_order(order: np.ndarray, group_on_path: np.ndarray) -> np.ndarray:
-    """The joints of ``order`` (parents first) that move some body carrying attachments: a
-    parent of such a joint moves that body too, so the subset holds its joints' ancestors."""
-    on_path = np.asarray(group_on_path, dtype=bool).any(axis=0)
-    return np.array([k for k in order if on_path[k]], dtype=np.int64)
+def _path_order(order: np.ndarray, path_joints: np.ndarray) -> np.ndarray:
+    """The joints of ``order`` (parents first) among ``path_joints`` (``CableTables.path_joints``):
+    a parent of such a joint moves the same body, so the subset holds its joints' ancestors."""
+    return np.ascontiguousarray(order[np.isin(order, path_joints)], dtype=np.int64)
 
 
 class CableActuation(LeafSystem):
@@ -86,7 +85,7 @@ class CableActuation(LeafSystem):
             robot.m,
             self._with_cables,
             *self._tree,
-            _path_order(self._tree[0], tables.group_on_path),
+            _path_order(self._tree[0], tables.path_joints),
             tables.group_joint,
             tables.group_on_path,
             *self._tables[:-1],

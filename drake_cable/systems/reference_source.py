@@ -26,7 +26,6 @@ class TrajectorySource(LeafSystem):
         if not isinstance(trajectory, Trajectory):
             raise TrajectoryError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
         self.trajectory = trajectory
-        self._memo: dict[float, np.ndarray] = {}
         self.DeclareVectorOutputPort(
             "reference",
             BasicVector(3 * trajectory.dimension),
@@ -35,15 +34,7 @@ class TrajectorySource(LeafSystem):
         )
 
     def _calc_reference(self, context, output) -> None:
-        # The reference is a pure function of time, sampled at the same control ticks in
-        # every run: memoise it (repeated rollouts of one diagram then pay nothing).
-        t = context.get_time()
-        value = self._memo.get(t)
-        if value is None:
-            value = np.concatenate(self.trajectory.evaluate(t))
-            if len(self._memo) < 1_000_000:
-                self._memo[t] = value
-        output.SetFromVector(value)
+        output.SetFromVector(np.concatenate(self.trajectory.evaluate(context.get_time())))
 
 
 def sampled_reference(trajectory: Trajectory, period: float, ticks: int):
