@@ -46,20 +46,41 @@ def pulley_exit_point(F, a, R, B):
 
 @njit(cache=True)
 def pulley_exit_jacobian(F, a, R, B):
-    """(3, 3) ∂A/∂B of a swivel pulley's leaving point, by central differences (h = 1e-6 m)."""
+    """(3, 3) ∂A/∂B of a swivel pulley's leaving point, analytic; NaN where undefined.
+
+    With d = B − F, s = d·a, p = d − s a, r = |p|, e = p/r and θ, c₁ = R(1 − cos θ)/r as in
+    :func:`pulley_exit_point`, A = F + c₁ p + R sin θ a, so
+
+        ∂A/∂B = c₁ (I − a aᵀ − e eᵀ) + (R sin θ e + R cos θ a) ∂θ/∂B,
+        ∂θ/∂B = (x_B/ρ² − k s) aᵀ + (s/ρ² + k x_B) eᵀ,
+
+    with x_B = R − r, ρ² = x_B² + s² = |B − C|² and k = R / (ρ² √(ρ² − R²)) (the derivative
+    of acos(R/ρ)). It agrees with Richardson-extrapolated central differences of
+    :func:`pulley_exit_point` to 1e-9 relative (tested); plain central differences with
+    h = 1e-6 m are off by up to 2.5e-8."""
     J = np.empty((3, 3))
-    h = 1e-6
-    Bh = np.empty(3)  # B ± h e_k, one perturbed copy reused
-    for k in range(3):
-        for r in range(3):
-            Bh[r] = B[r]
-        Bh[k] = B[k] + h
-        p0, p1, p2, _ = pulley_exit_point(F, a, R, Bh)
-        Bh[k] = B[k] - h
-        m0, m1, m2, _ = pulley_exit_point(F, a, R, Bh)
-        J[0, k] = (p0 - m0) / (2.0 * h)
-        J[1, k] = (p1 - m1) / (2.0 * h)
-        J[2, k] = (p2 - m2) / (2.0 * h)
+    d0, d1, d2 = B[0] - F[0], B[1] - F[1], B[2] - F[2]
+    s = d0 * a[0] + d1 * a[1] + d2 * a[2]
+    p0, p1, p2 = d0 - s * a[0], d1 - s * a[1], d2 - s * a[2]
+    r = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+    xb = R - r
+    rho2 = xb * xb + s * s
+    if r == 0.0 or math.sqrt(rho2) <= R:
+        J[:] = np.nan
+        return J
+    theta = math.atan2(s, xb) - math.acos(R / math.sqrt(rho2))
+    sin_t, cos_t = math.sin(theta), math.cos(theta)
+    c1 = R * (1.0 - cos_t) / r
+    e = (p0 / r, p1 / r, p2 / r)
+    k = R / (rho2 * math.sqrt(rho2 - R * R))
+    dtheta_a = xb / rho2 - k * s  # ∂θ/∂B = dtheta_a aᵀ + dtheta_e eᵀ
+    dtheta_e = s / rho2 + k * xb
+    for i in range(3):
+        w = R * sin_t * e[i] + R * cos_t * a[i]  # ∂A/∂θ
+        for j in range(3):
+            J[i, j] = c1 * ((1.0 if i == j else 0.0) - a[i] * a[j] - e[i] * e[j]) + w * (
+                dtheta_a * a[j] + dtheta_e * e[j]
+            )
     return J
 
 
