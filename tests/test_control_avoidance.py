@@ -1,14 +1,16 @@
 """Avoidance functions: values at the paper robots' start poses, gradients against central
-differences, the segment distance and the combination."""
+differences, the segment distance, and the slots stacked into q̈_A and hard rows."""
 
 import numpy as np
 import pytest
 
 from drake_cable.config.controller import InterferenceSettings, JointLimitSettings, ManipulabilitySettings
-from drake_cable.control.avoidance import AvoidanceResult, avoiding_acceleration, combine, sigmoid_weight
+from drake_cable.control.avoidance import AvoidanceSlots
+from drake_cable.control.diagnostics import ControllerDiagnostics, new_diagnostics
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
 from drake_cable.control.manipulability import ManipulabilityAvoidance
+from drake_cable.kernels.avoidance import avoiding_acceleration, sigmoid_weight, stack_avoidance
 from drake_cable.kernels.segments import segment_distance, segment_distances
 
 UR3_LINKS = ["shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3"]
@@ -189,23 +191,80 @@ def test_joint_limit_margin_and_gradient(robots):
     assert far.weight < 1e-10
 
 
+class _Term:
+    """A stand-in avoidance function for the slots (its diagnostics entries only)."""
+
+    def __init__(self, h_field, weight_field=None):
+        self.name, self.diagnostic_h, self.diagnostic_weight, self.detail_key = (
+            "t",
+            h_field,
+            weight_field,
+            None,
+        )
+
+
+def _slots(weights, qdds, grads=None, hard=None, epsilon=None):
+    terms = [_Term("delta_min", "interference_weight"), _Term("manipulability")][: len(weights)]
+    slots = AvoidanceSlots(terms, len(qdds[0]))
+    slots.weight[:] = weights
+    slots.qdd[:] = qdds
+    slots.h[:] = [0.3, 0.7][: len(weights)]
+    if grads is not None:
+        slots.grad[:] = grads
+    if hard is not None:
+        slots.hard[:] = hard
+    if epsilon is not None:
+        slots.epsilon[:] = epsilon
+    return slots
+
+
+def _stack(slots, v, caspr=False, period=0.01):
+    n = len(v)
+    hard_A, hard_lower, qdd_A = np.zeros((2, n)), np.zeros(2), np.zeros(n)
+    diag = new_diagnostics()
+    v = np.asarray(v, dtype=float)
+    k = stack_avoidance(slots.bundle, len(slots.h), v, period, caspr, hard_A, hard_lower, qdd_A, diag)
+    return k, hard_A[:k], hard_lower[:k], qdd_A, ControllerDiagnostics(diag)
+
+
 def test_sigmoid_weight_and_combination():
     assert sigmoid_weight(0.2, 0.2, 200.0) == pytest.approx(0.5)
     assert sigmoid_weight(0.18, 0.2, 200.0) == pytest.approx(1 / (1 + np.exp(-4)))
     assert sigmoid_weight(10.0, 0.2, 200.0) == 0.0
-    a = AvoidanceResult("a", 0.0, np.zeros(2), 1.0, np.array([1.0, 2.0]), False, 0.0, {})
-    b = AvoidanceResult("b", 0.0, np.zeros(2), 0.5, np.array([2.0, -2.0]), False, 0.0, {})
-    np.testing.assert_allclose(combine([a, b], 2), [2.0, 1.0])
-    np.testing.assert_allclose(combine([a, b], 2, "caspr"), [1.0, 0.5])  # CASPR divides by n
+    slots = _slots([1.0, 0.5], [[1.0, 2.0], [2.0, -2.0]])
+    k, _, _, qdd_A, diag = _stack(slots, [0.0, 0.0])
+    assert k == 0
+    np.testing.assert_allclose(qdd_A, [2.0, 1.0])
+    assert (diag.delta_min, diag.interference_weight, diag.manipulability) == (0.3, 1.0, 0.7)
+    np.testing.assert_allclose(_stack(slots, [0.0, 0.0], caspr=True)[3], [1.0, 0.5])  # CASPR divides by n
+    assert not np.any(_stack(_slots([0.0], [[5.0, 5.0]]), [0.0, 0.0])[3])  # weight 0: nothing
+
+
+def test_hard_rows_are_stacked_in_slot_order_where_imposed_with_a_gradient():
+    v = np.array([0.5, -1.0, 2.0])
+    grads = [[1.0, 2.0, 0.0], [0.0, -1.0, 3.0]]
+    slots = _slots([0.0, 1.0], [[0.0] * 3, [0.0] * 3], grads=grads, hard=[True, True], epsilon=[0.1, 0.2])
+    k, rows, lower, _, _ = _stack(slots, v)
+    assert k == 2
+    np.testing.assert_array_equal(rows, 0.01 * np.array(grads))
+    np.testing.assert_array_equal(lower, [0.1 - np.array(grads[0]) @ v, 0.2 - np.array(grads[1]) @ v])
+    slots.hard[0] = False  # not imposed: the second slot's row comes first
+    k, rows, lower, _, _ = _stack(slots, v)
+    assert k == 1 and np.array_equal(rows[0], 0.01 * np.array(grads[1]))
+    slots.grad[1] = 0.0  # imposed, but ∇h = 0 gives no row
+    assert _stack(slots, v)[0] == 0
+    slots.grad[1, 0] = np.nan  # NaN is not zero (as np.any): the row is there, and NaN
+    k, rows, lower, _, _ = _stack(slots, v)
+    assert k == 1 and np.isnan(lower[0])
 
 
 def test_avoiding_acceleration_forms():
     grad, v = np.array([1.0, -2.0]), np.array([0.5, 0.5])
     # paper: (k1 ∇h − q̇)/T_s; CASPR: k1 (∇h − q̇)/T_s
-    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01), [950.0, -2050.0])
-    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01, "caspr"), [500.0, -2500.0])
+    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01, False), [950.0, -2050.0])
+    np.testing.assert_allclose(avoiding_acceleration(grad, v, 10.0, 0.01, True), [500.0, -2500.0])
     np.testing.assert_allclose(
-        avoiding_acceleration(grad, v, 1.0, 0.01, "caspr"), avoiding_acceleration(grad, v, 1.0, 0.01)
+        avoiding_acceleration(grad, v, 1.0, 0.01, True), avoiding_acceleration(grad, v, 1.0, 0.01, False)
     )
 
 
@@ -233,8 +292,8 @@ def test_each_function_gives_the_dispatcher_s_result_on_any_workspace(robots):
         got = inter.evaluate(terms)
         assert (got.h, got.weight) == (h, weight) and np.array_equal(got.qdd, qdd)
         h, _, grad, qdd = kernels.joint_limits(
-            terms.q, terms.v, limits.coordinates, limits.q_min, limits.q_max, limits._k1, 0.01, False
+            terms.q, terms.v, limits.coordinates, limits.q_min, limits.q_max, 1.0, 0.01, False
         )
         got = limits.evaluate(terms)
         assert got.h == h and np.array_equal(got.gradient, grad) and np.array_equal(got.qdd, qdd)
-    assert man._kernel.bound[0] is first.buffers  # rebound to the workspace of the last call
+    assert man._into.bound[0] is first.buffers  # rebound to the workspace of the last call

@@ -71,7 +71,7 @@ def test_solution_satisfies_eom_and_bounds(robots, name):
         assert np.abs(residual).max() < 1e-6
         assert np.all(res.a >= a_min - 1e-9) and np.all(res.a <= a_max + 1e-9)
         assert ControllerDiagnostics(res.diagnostics).eom_residual < 1e-6
-        for r in res.avoidance:
+        for r in law.avoidance_results():
             if r.hard_active and np.any(r.gradient):
                 hard_ticks += 1
                 # ∇h (q̇ + T_s q̈) ≥ ε
@@ -180,7 +180,7 @@ def test_caspr_form_divides_the_avoiding_acceleration_by_n(robots):
         law = ReactiveLaw(robot, s)
         res = law.step(q, v, ref, theta)
         assert res.status == OK
-        qdd_A = sum(r.weight * r.qdd for r in res.avoidance)  # each term's q̈_a, k1 = 1: same
+        qdd_A = sum(r.weight * r.qdd for r in law.avoidance_results())  # each term's q̈_a, k1 = 1: same
         out[form] = (res.qdd, qdd_A, law.qp.c[: robot.n].copy())
     np.testing.assert_allclose(out["caspr"][1], out["paper"][1])
     assert np.abs(out["paper"][1]).max() > 1.0  # the damping term is not negligible here

@@ -237,7 +237,7 @@ def test_the_tick_uses_the_compiled_dynamics_where_they_cover_the_robot(robots, 
     t = refused.tick_workspace()
     buffer_M = t.M
     refused.update_tick_terms(t, q, v)
-    assert t.M is not buffer_M and not np.any(buffer_M)  # Drake's array; the kernel wrote nothing
+    assert t.M is buffer_M  # Drake's values, copied into the workspace's own array
     np.testing.assert_array_equal(t.M, refused.mass_matrix(q))
     np.testing.assert_array_equal(t.C, refused.bias(q, v))
     np.testing.assert_array_equal(t.G, refused.gravity(q))

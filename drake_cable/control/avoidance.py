@@ -1,5 +1,5 @@
 """Avoidance of undesirable situations (TCST 2023 §V.C): what every avoidance function
-returns, and how several are combined.
+returns, and where several are combined.
 
 Each function h(q) (larger is better) yields
 
@@ -16,31 +16,31 @@ number of joints (CASPR divides by n although its comment says "average"). With 
 only difference is the 1/n: the −q̇/T_s damping inside q̈_a is n times weaker. The weights,
 triggers and hard rows stay as above (CASPR switches its terms on and off by binary triggers).
 
-The functions are plain objects evaluated on a :class:`~drake_cable.model.robot.TickTerms`,
-free of the systems framework. Each returns an :class:`AvoidanceResult` that carries everything
-the tick needs from it, in the same form for every function (pink's tasks and limits): its
-avoiding acceleration and weight, its hard row (:meth:`AvoidanceResult.hard_row`) and the
-diagnostics entries it reports; the assembler (:class:`~drake_cable.control.reactive.ReactiveLaw`)
-stacks them without knowing which function is which.
+The functions are plain objects (:class:`AvoidanceTerm`) evaluated on a
+:class:`~drake_cable.model.robot.TickTerms`, free of the systems framework. Each fills one slot
+of an :class:`AvoidanceSlots` with everything the tick needs from it, in the same form for
+every function (pink's tasks and limits): h, its avoiding acceleration and weight, its hard row
+and the diagnostics entries it reports; the assembler
+(:func:`drake_cable.kernels.avoidance.stack_avoidance`, inside the tick's one compiled call)
+stacks the slots without knowing which function filled which. ``evaluate`` gives the same
+slot as an :class:`AvoidanceResult`, for inspection and tests.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from drake_cable.config.controller import AVOIDANCE_FORMS
-from drake_cable.kernels.small_linalg import add_into, add_scaled_into
+from drake_cable.control.diagnostics import DIAGNOSTIC_INDEX
+from drake_cable.kernels import avoidance as kernels
 
 __all__ = [
     "AVOIDANCE_FORMS",
     "AvoidanceResult",
-    "avoiding_acceleration",
-    "combine",
-    "hard_row_active",
-    "sigmoid_weight",
+    "AvoidanceSlots",
+    "AvoidanceTerm",
 ]
 
 
@@ -70,46 +70,74 @@ class AvoidanceResult:
     detail: dict
     diagnostics: dict = field(default_factory=dict)
 
-    def hard_row(self, period: float, v: np.ndarray) -> tuple[np.ndarray, float] | None:
-        """The hard row ∇h (q̇ + T_s q̈) ≥ ε as (row, lower) in T_s ∇h q̈ ≥ ε − ∇h q̇, or None
-        when it is not imposed this tick (or ∇h vanishes)."""
-        if not (self.hard_active and np.any(self.gradient)):
-            return None
-        return period * self.gradient, self.epsilon - self.gradient @ v
+
+class AvoidanceSlots:
+    """One slot per avoidance function of ``terms`` (an n-joint robot's): the compiled bundle
+    (:data:`drake_cable.kernels.avoidance.AvoidanceSlots`, ``bundle``) and the same arrays
+    (``h``, ``weight``, ``hard``, ``index``, ``epsilon``, ``grad`` (count, n), ``qdd``
+    (count, n)) for Python. ``terms``: the functions, in slot order (their diagnostics entries
+    name the slots' ``diag_h``, ``diag_w``)."""
+
+    def __init__(self, terms: list, n: int):
+        count = len(terms)
+        self.h = np.zeros(count)
+        self.weight = np.zeros(count)
+        self.hard = np.zeros(count, dtype=np.bool_)
+        self.index = np.zeros(count, dtype=np.int64)
+        self.epsilon = np.zeros(count)
+        self.grad = np.zeros((count, n))
+        self.qdd = np.zeros((count, n))
+        diag_h = np.array([DIAGNOSTIC_INDEX[t.diagnostic_h] for t in terms], dtype=np.int64)
+        diag_w = np.array(
+            [DIAGNOSTIC_INDEX[t.diagnostic_weight] if t.diagnostic_weight else -1 for t in terms],
+            dtype=np.int64,
+        )
+        self.bundle = kernels.AvoidanceSlots(
+            self.h, self.weight, self.hard, self.index, self.epsilon, self.grad, self.qdd, diag_h, diag_w
+        )
+
+    def result(self, term, i: int) -> AvoidanceResult:
+        """Slot ``i`` (filled by ``term``) as an :class:`AvoidanceResult` (copies)."""
+        h, weight = float(self.h[i]), float(self.weight[i])
+        diagnostics = {term.diagnostic_h: h}
+        if term.diagnostic_weight:
+            diagnostics[term.diagnostic_weight] = weight
+        return AvoidanceResult(
+            name=term.name,
+            h=h,
+            gradient=self.grad[i].copy(),
+            weight=weight,
+            qdd=self.qdd[i].copy(),
+            hard_active=bool(self.hard[i]),
+            epsilon=float(self.epsilon[i]),
+            diagnostics=diagnostics,
+            detail={term.detail_key: int(self.index[i])} if term.detail_key else {},
+        )
 
 
-def sigmoid_weight(h: float, buffer: float, lambda_w: float) -> float:
-    """w = 1 / (1 + exp(λ_w (h − ε_buf))): ≈ 0 well above the buffer, → 1 below it."""
-    z = lambda_w * (h - buffer)
-    if z > 700.0:
-        return 0.0
-    return 1.0 / (1.0 + math.exp(z))
+class AvoidanceTerm:
+    """What every avoidance function has: ``name``; the diagnostics entries of its h and its
+    weight (``diagnostic_h``, ``diagnostic_weight``: names in
+    :data:`~drake_cable.control.diagnostics.DIAGNOSTIC_FIELDS`, the latter None if it has none);
+    ``detail_key``: the name of its slot's index in :attr:`AvoidanceResult.detail` (None: no
+    index); ``kernel_data``: its compiled bundle; ``evaluate_into`` (its compiled tick into a
+    slot) and, from it, ``evaluate``."""
 
+    name: str
+    diagnostic_h: str
+    diagnostic_weight: str | None = None
+    detail_key: str | None = None
+    kernel_data: object = None
 
-def avoiding_acceleration(
-    gradient: np.ndarray, v: np.ndarray, k1: float, period: float, form: str = "paper"
-) -> np.ndarray:
-    """q̈_a = (k₁ ∇hᵀ − q̇) / T_s (TCST 2023, eq. for the avoiding acceleration), or
-    k₁ (∇hᵀ − q̇) / T_s for ``form="caspr"``."""
-    if form == "caspr":
-        return k1 * (gradient - v) / period
-    return (k1 * gradient - v) / period
+    def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
+        """Write this tick's h, weight, hard row, ε, ∇h and q̈_a into slot ``i`` of the
+        compiled ``slots`` bundle."""
+        raise NotImplementedError
 
-
-def hard_row_active(h: float, hard_limit: float | None, hard_band: float) -> bool:
-    """The hard row is imposed while h ≤ h_min + Δh (and never when h_min is None)."""
-    return hard_limit is not None and h <= hard_limit + hard_band
-
-
-def combine(results: list[AvoidanceResult], n: int, form: str = "paper") -> np.ndarray:
-    """q̈_A = Σ_i w_i q̈_a,i, or that sum divided by n for ``form="caspr"`` (zero when there is
-    no avoidance function)."""
-    qdd = np.zeros(n)
-    for r in results:  # compiled sums: numpy's small-array dispatch costs more than the sum
-        if r.weight == 1.0:  # 1.0 · q̈_a is q̈_a itself: no product
-            add_into(qdd, np.ascontiguousarray(r.qdd, dtype=float))
-        elif r.weight > 0.0:
-            add_scaled_into(qdd, float(r.weight), np.ascontiguousarray(r.qdd, dtype=float))
-    if form == "caspr":
-        qdd /= n
-    return qdd
+    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
+        """h, ∇h, weight, q̈_a and hard row at this tick (the slot the tick would fill)."""
+        own = getattr(self, "_own_slots", None)
+        if own is None:
+            own = self._own_slots = AvoidanceSlots([self], len(terms.q))
+        self.evaluate_into(terms, need_gradient, own.bundle, 0)
+        return own.result(self, 0)

@@ -20,15 +20,18 @@ The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 import numpy as np
 
 from drake_cable.config.controller import InterferenceSettings
-from drake_cable.control.avoidance import AvoidanceResult
+from drake_cable.control.avoidance import AvoidanceTerm
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
 
-class InterferenceAvoidance:
+class InterferenceAvoidance(AvoidanceTerm):
     """h(q) = δ_min(q); see the module docstring."""
 
     name = "interference"
+    diagnostic_h = "delta_min"
+    diagnostic_weight = "interference_weight"
+    detail_key = "pair"
 
     def __init__(self, robot, settings: InterferenceSettings, period: float, form: str = "paper"):
         self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
@@ -90,6 +93,7 @@ class InterferenceAvoidance:
             settings.hard_limit is not None,
             float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
             float(settings.hard_band),
+            float(settings.epsilon),
             float(settings.k1),
             float(period),
             form == "caspr",
@@ -101,7 +105,8 @@ class InterferenceAvoidance:
             np.zeros((3, n)),
             np.zeros((3, n)),
         )
-        self._kernel = WorkspaceEntry(kernels.interference)  # no numba dispatch per tick
+        self.kernel_data = self._data
+        self._kernel = WorkspaceEntry(kernels.interference_into)  # no numba dispatch per tick
 
     def pair_label(self, index: int) -> str:
         """Human-readable name of pair ``index`` (e.g. ``cable X - forearm``)."""
@@ -120,21 +125,9 @@ class InterferenceAvoidance:
         """∇δ of pair ``index`` at its closest-point parameters (module docstring)."""
         return kernels.pair_gradient(self._data, terms.buffers, index, s, t)
 
-    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
-        """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
-        hard row is active (else zeros)."""
-        st = self.settings
-        h, i, weight, hard, grad, qdd = self._kernel(
-            terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient)
-        )
-        return AvoidanceResult(
-            name=self.name,
-            h=h,
-            gradient=grad,
-            weight=weight,
-            qdd=qdd,
-            hard_active=hard,
-            epsilon=st.epsilon,
-            diagnostics={"delta_min": h, "interference_weight": weight},
-            detail={"pair": int(i)},
+    def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
+        """δ_min, w, hard row, ∇δ_min (only if ``need_gradient`` or the hard row is imposed,
+        else zeros) and q̈_a into slot ``i``; the slot's index is the closest pair."""
+        self._kernel(
+            terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient), slots, i
         )

@@ -13,15 +13,17 @@ so the term fades in as a joint comes within ``buffer`` of a limit.
 import numpy as np
 
 from drake_cable.config.controller import JointLimitSettings
-from drake_cable.control.avoidance import AvoidanceResult, hard_row_active, sigmoid_weight
+from drake_cable.control.avoidance import AvoidanceTerm
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
 
-class JointLimitAvoidance:
+class JointLimitAvoidance(AvoidanceTerm):
     """h(q) = the worst margin to the joint limits; see the module docstring."""
 
     name = "joint_limits"
+    diagnostic_h = "joint_limit_margin"
+    detail_key = "coordinate"
 
     def __init__(self, robot, settings: JointLimitSettings, period: float, form: str = "paper"):
         self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
@@ -36,31 +38,28 @@ class JointLimitAvoidance:
         self.q_min = robot.q_min[coords]
         self.q_max = robot.q_max[coords]
         self.n = robot.n
-        self._caspr = form == "caspr"
-        self._k1 = float(settings.k1)
-        self.period = float(period)
-        self._kernel = WorkspaceEntry(kernels.joint_limits)  # no numba dispatch per tick
+        self.kernel_data = kernels.JointLimitsData(
+            self.coordinates,
+            np.ascontiguousarray(self.q_min, dtype=float),
+            np.ascontiguousarray(self.q_max, dtype=float),
+            float(settings.k1),
+            float(period),
+            form == "caspr",
+            float(settings.buffer),
+            float(settings.lambda_w),
+            settings.hard_limit is not None,
+            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
+            float(settings.hard_band),
+            float(settings.epsilon),
+        )
+        self._kernel = WorkspaceEntry(kernels.joint_limits_into)  # no numba dispatch per tick
 
     def margin(self, q: np.ndarray) -> tuple[float, int, float]:
         """(h, worst coordinate, gradient sign) at q."""
         h, j, sign = kernels.joint_limit_margin(q, self.coordinates, self.q_min, self.q_max)
         return float(h), int(j), float(sign)
 
-    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
-        """h, ∇h, weight, q̈_a and hard row at this tick (∇h = ±e_j is always known)."""
-        s = self.settings
-        q, v = terms.q, terms.v
-        h, j, grad, qdd = self._kernel(
-            q, v, q, v, self.coordinates, self.q_min, self.q_max, self._k1, self.period, self._caspr
-        )
-        return AvoidanceResult(
-            name=self.name,
-            h=h,
-            gradient=grad,
-            weight=sigmoid_weight(h, s.buffer, s.lambda_w),
-            qdd=qdd,
-            hard_active=hard_row_active(h, s.hard_limit, s.hard_band),
-            epsilon=s.epsilon,
-            diagnostics={"joint_limit_margin": h},
-            detail={"coordinate": int(j)},
-        )
+    def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
+        """h, w, hard row, ∇h = ±e_j (always known) and q̈_a into slot ``i``; the slot's index
+        is the worst coordinate j."""
+        self._kernel(terms.q, terms.v, self.kernel_data, terms.q, terms.v, slots, i)

@@ -21,7 +21,7 @@ of the singular values, of the range projector and of η
 import numpy as np
 
 from drake_cable.config.controller import ManipulabilitySettings
-from drake_cable.control.avoidance import AvoidanceResult, hard_row_active
+from drake_cable.control.avoidance import AvoidanceTerm
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
@@ -31,10 +31,11 @@ def unilateral_dexterity(L_c: np.ndarray) -> float:
     return float(kernels.unilateral_dexterity(np.ascontiguousarray(L_c, dtype=float)))
 
 
-class ManipulabilityAvoidance:
+class ManipulabilityAvoidance(AvoidanceTerm):
     """h(q) = K(q); see the module docstring."""
 
     name = "manipulability"
+    diagnostic_h = "manipulability"
 
     def __init__(self, robot, settings: ManipulabilitySettings, period: float, form: str = "paper"):
         self.form = form  # "paper" or "caspr" (see drake_cable.control.avoidance)
@@ -68,9 +69,15 @@ class ManipulabilityAvoidance:
             float(settings.k1),
             float(period),
             form == "caspr",
+            settings.hard_limit is not None,
+            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
+            float(settings.hard_band),
+            float(settings.epsilon),
             np.zeros((robot.m, len(self.columns))),
         )
+        self.kernel_data = self._data
         self._kernel = WorkspaceEntry(kernels.manipulability)  # no numba dispatch per tick
+        self._into = WorkspaceEntry(kernels.manipulability_into)
 
     def value(self, L: np.ndarray) -> float:
         """K from a full (m, n) cable Jacobian."""
@@ -81,20 +88,7 @@ class ManipulabilityAvoidance:
         K, grad, _ = self._kernel(terms.buffers, terms.v, self._data, terms.buffers, terms.v, True)
         return float(K), grad
 
-    def evaluate(self, terms, need_gradient: bool = True) -> AvoidanceResult:
-        """h, ∇h, weight, q̈_a and hard row at this tick; ∇h only if ``need_gradient`` or the
-        hard row is possible (else zeros)."""
-        s = self.settings
-        flag = bool(need_gradient or s.hard_limit is not None)
-        K, grad, qdd = self._kernel(terms.buffers, terms.v, self._data, terms.buffers, terms.v, flag)
-        return AvoidanceResult(
-            name=self.name,
-            h=K,
-            gradient=grad,
-            weight=1.0,
-            qdd=qdd,
-            hard_active=hard_row_active(K, s.hard_limit, s.hard_band),
-            epsilon=s.epsilon,
-            diagnostics={"manipulability": K},
-            detail={},
-        )
+    def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
+        """K, weight 1, hard row, ∇K (only if ``need_gradient`` or a hard row is configured,
+        else zeros) and q̈_a into slot ``i``."""
+        self._into(terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient), slots, i)

@@ -24,7 +24,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.solvers import MathematicalProgram
 
-from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.qp import QPArrays, assemble, eom_residual, solution_check
 
 
@@ -118,46 +117,8 @@ class ReactiveQP:
                 self.hard_A[i] = row
                 self.hard_lower[i] = lower
             self.n_active = len(hard_rows)
-        self._write(assemble, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs)
-
-    def bind(self, *, B, qdd_T) -> None:
-        """Fix the arrays of :meth:`update_bound` that the caller overwrites in place at every
-        tick (a tick's workspace), so that ``assemble`` runs through its compiled entry point
-        (no numba dispatch per tick, see :mod:`drake_cable.kernels.entry`). Arguments as for
-        :meth:`update`."""
-        self._bound = (B, qdd_T)
-        self._assemble, self._assemble_for = None, None
-
-    def update_bound(self, M, C, G, qdd_A, alpha, beta, a_min, a_max, W_a, costs=()) -> None:
-        """:meth:`update` with the arrays given to :meth:`bind` (their current values) and the
-        first ``n_active`` rows of ``hard_A`` as hard rows. M (n, n), C, G, q̈_A (n,): float
-        arrays, C, G and q̈_A contiguous (Drake's results and the tick's). The entry point is
-        looked up again when M's memory order changes or a_min, a_max, W_a are other objects
-        than at the last call."""
-        B, qdd_T = self._bound
-        order = (M.flags.c_contiguous, M.flags.f_contiguous)
-        bound = self._assemble_for
-        if (
-            bound is None
-            or bound[0] != order
-            or bound[1] is not a_min
-            or bound[2] is not a_max
-            or bound[3] is not W_a
-        ):
-            example = (self._arrays, M, B, C, G, a_min, a_max, qdd_T, qdd_A, 0.0, 0.0, W_a, 0)
-            self._assemble, self._assemble_for = (
-                compiled_entry(assemble, *example),
-                (order, a_min, a_max, W_a),
-            )
-        self._write(self._assemble, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs)
-
-    def _write(self, kernel, M, B, C, G, a_min, a_max, qdd_T, qdd_A, alpha, beta, W_a, costs) -> None:
-        """The paper's H, c, EoM rows and bounds by ``kernel`` (``assemble`` or its entry point),
-        then the cost terms."""
-        if self._dense_qq:  # assemble writes only the diagonal of the q̈ block
-            self.H[: self.n, : self.n] = 0.0
-            self._dense_qq = False
-        kernel(
+        self.begin_assembly()
+        assemble(
             self._arrays,
             M,
             B,
@@ -172,6 +133,26 @@ class ReactiveQP:
             W_a,
             self.n_active,
         )
+        self.finish_assembly(self.n_active, costs)
+
+    @property
+    def arrays(self):
+        """The compiled bundle of this QP's arrays (:data:`drake_cable.kernels.qp.QPArrays`):
+        what :func:`drake_cable.kernels.qp.assemble` writes."""
+        return self._arrays
+
+    def begin_assembly(self) -> None:
+        """Before the arrays are assembled in place (:func:`drake_cable.kernels.qp.assemble`,
+        which writes only the diagonal of the q̈ block of H): clear that block where the last
+        tick's cost terms filled it."""
+        if self._dense_qq:
+            self.H[: self.n, : self.n] = 0.0
+            self._dense_qq = False
+
+    def finish_assembly(self, n_active: int, costs=()) -> None:
+        """After the arrays were assembled with ``n_active`` hard rows: the cost terms' Hessians
+        and gradients added to the q̈ block (see :meth:`update`), the program marked stale."""
+        self.n_active = int(n_active)
         n = self.n
         for term in costs:  # after the paper's H and c, in the same order as before
             Hk = term.hessian()

@@ -12,9 +12,13 @@ Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, 
 5. the QP in z = [q̈; a] (:mod:`~drake_cable.control.qp`), solved by a backend
    (:mod:`~drake_cable.control.solvers`).
 
-Each step is one compiled call (:mod:`drake_cable.kernels`) on arrays the law allocates once;
-what is left in Python is the order of the steps, the avoidance functions' results and the
-solver call. A failed solve or a non-finite input is reported (status and reason), never raised.
+Steps 1-3 and the QP's arrays are one compiled call
+(:func:`drake_cable.kernels.reactive_tick.prepare_tick`) on arrays the law allocates once;
+each avoidance function fills its slot there, and :meth:`ReactiveLaw.avoidance_results` reads
+the last tick's slots back as :class:`~drake_cable.control.avoidance.AvoidanceResult`. Where the
+compiled dynamics do not cover the robot, steps 1 and 2-3 are two calls with Drake's M, C, G
+between them. What is left in Python is the cost terms, the solver call and the result. A
+failed solve or a non-finite input is reported (status and reason), never raised.
 
 The manipulability term needs cable-driven coordinates (K(q) is a property of their cable
 Jacobian): on a robot with none (no cables, or every joint motor-driven, p = n) it is left out
@@ -28,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_cable.config.controller import ControllerSettings
-from drake_cable.control.avoidance import combine
+from drake_cable.control.avoidance import AvoidanceResult, AvoidanceSlots
 from drake_cable.control.diagnostics import (
     DIAGNOSTIC_INDEX,
     FAILED,
@@ -36,7 +40,7 @@ from drake_cable.control.diagnostics import (
     NONFINITE,
     OK,
     STATUS_NAMES,
-    new_diagnostics_list,
+    new_diagnostics,
 )
 from drake_cable.control.interference import InterferenceAvoidance
 from drake_cable.control.joint_limits import JointLimitAvoidance
@@ -46,7 +50,8 @@ from drake_cable.control.qp import ReactiveQP
 from drake_cable.control.solvers import make_backend
 from drake_cable.kernels.entry import compiled_entry
 from drake_cable.kernels.qp import all_finite3
-from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, track, tracking_data
+from drake_cable.kernels.reactive_tick import NONFINITE_INPUT, UNDEFINED_GEOMETRY, TickPlan, prepare_tick
+from drake_cable.kernels.tracking import PLAIN, POSE, SUBSET, tracking_data
 
 __all__ = ["ReactiveLaw", "StepResult"]
 
@@ -57,6 +62,8 @@ _HARD_ROWS, _ITERATIONS, _EOM_RESIDUAL = (
     DIAGNOSTIC_INDEX[k] for k in ("hard_rows_active", "qp_iterations", "eom_residual")
 )
 _TRACKING_ERROR, _ORIENTATION_ERROR = (DIAGNOSTIC_INDEX[k] for k in ("tracking_error", "orientation_error"))
+#: The avoidance functions in the order the compiled tick evaluates them (its arguments).
+_COMPILED_ORDER = (InterferenceAvoidance, JointLimitAvoidance, ManipulabilityAvoidance)
 
 
 def _gains(values, r: int, name: str) -> np.ndarray:
@@ -70,14 +77,14 @@ def _gains(values, r: int, name: str) -> np.ndarray:
 
 @dataclass(slots=True)
 class StepResult:
-    """One tick's outcome: actuation a (m+p), q̈ (n), status, reason, diagnostics vector."""
+    """One tick's outcome: actuation a (m+p), q̈ (n), status, reason, diagnostics vector (new
+    arrays; :meth:`ReactiveLaw.avoidance_results` has the tick's avoidance terms)."""
 
     a: np.ndarray
     qdd: np.ndarray
     status: int
     reason: str
     diagnostics: np.ndarray
-    avoidance: list
 
 
 class ReactiveLaw:
@@ -111,8 +118,9 @@ class ReactiveLaw:
                 self.kd[rows] = _gains(settings.kd_orientation, len(rows), "kd_orientation")
         na = robot.m + robot.p
         self.w_inv = 1.0 / _gains(settings.w_q if settings.w_q is not None else [1.0], robot.n, "w_q")
-        self.w_a = _gains(settings.w_a if settings.w_a is not None else [1.0], na, "w_a")
-        self.a_min, self.a_max = robot.actuation_bounds()
+        # the actuation weight and bounds: the compiled tick's own arrays (see the properties)
+        self._w_a = _gains(settings.w_a if settings.w_a is not None else [1.0], na, "w_a")
+        self._a_min, self._a_max = (np.array(b, dtype=float) for b in robot.actuation_bounds())
         self.form = settings.avoidance_form
         self.avoidances = []
         if settings.interference.enabled:
@@ -167,25 +175,85 @@ class ReactiveLaw:
         )
         self._no_rotation = np.eye(3)
         # the tick's inputs as the kernels take them: the law's own arrays (copied into at every
-        # tick), so that the tracking kernel runs through its compiled entry point (no numba
-        # dispatch per tick, see drake_cable.kernels.entry)
+        # tick), so that the compiled tick runs through its entry point (no numba dispatch per
+        # tick, see drake_cable.kernels.entry)
         self._reference = np.zeros(3 * r)
         self._d = np.zeros(robot.n)
         terms = self.terms
         self._rotation = self._no_rotation if terms.R is None else terms.R
-        self._track = compiled_entry(
-            track,
-            self._tracking,
-            terms.x,
-            self._rotation,
-            terms.J,
-            terms.Jdot_v,
+        self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
+        self._slots = AvoidanceSlots(self.avoidances, robot.n)
+        bundles = []
+        for kind in _COMPILED_ORDER:
+            present = [f for f in self.avoidances if isinstance(f, kind)]
+            bundles.append(present[0].kernel_data if present else None)
+        if [type(f) for f in self.avoidances] != [
+            k for k, b in zip(_COMPILED_ORDER, bundles) if b is not None
+        ]:
+            raise AssertionError("the avoidance functions must come in the compiled tick's order")
+        self._bundles = tuple(bundles)
+        self._diag = new_diagnostics()
+        self._plan_fresh = new_diagnostics()
+        self._plan = TickPlan(
+            terms.q,
             terms.v,
             self._reference,
             self._d,
+            self._rotation,
+            self._a_min,
+            self._a_max,
+            self._w_a,
+            np.zeros(robot.n),
+            self._diag,
+            self._plan_fresh,
+            _TRACKING_ERROR,
+            _ORIENTATION_ERROR,
+            _HARD_ROWS,
+            float(self.period),
+            self.form == "caspr",
         )
-        self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
-        self.qp.bind(B=terms.B, qdd_T=self._qdd_T)
+        self._prepare = compiled_entry(
+            prepare_tick,
+            self._plan,
+            terms.static,
+            terms.buffers,
+            self._tracking,
+            *self._bundles,
+            self._slots.bundle,
+            self.qp.arrays,
+            True,
+            0.0,
+            0.0,
+        )
+        # the tick's own arrays of the model terms (update_tick_terms copies Drake's M, C, G there)
+        self._compiled_model = robot.dynamics_problem is None
+
+    @property
+    def a_min(self) -> np.ndarray:
+        """(m+p,) lower actuation bounds of the QP (set: copied into the tick's array)."""
+        return self._a_min
+
+    @a_min.setter
+    def a_min(self, value) -> None:
+        self._a_min[:] = value
+
+    @property
+    def a_max(self) -> np.ndarray:
+        """(m+p,) upper actuation bounds of the QP (set: copied into the tick's array)."""
+        return self._a_max
+
+    @a_max.setter
+    def a_max(self, value) -> None:
+        self._a_max[:] = value
+
+    @property
+    def w_a(self) -> np.ndarray:
+        """(m+p,) diagonal of the actuation weight W_a (set: copied into the tick's array)."""
+        return self._w_a
+
+    @w_a.setter
+    def w_a(self, value) -> None:
+        self._w_a[:] = value
 
     def step(
         self, q: np.ndarray, v: np.ndarray, reference: np.ndarray, theta: np.ndarray, t: float = 0.0
@@ -197,7 +265,6 @@ class ReactiveLaw:
         :attr:`terms` are overwritten by the next tick."""
         t0 = time.perf_counter()
         robot = self.robot
-        diag = new_diagnostics_list()  # a list until the result is made (see new_diagnostics_list)
         nz = robot.n + robot.m + robot.p
         terms = self.terms  # the inputs into the law's own arrays (fixed types for the kernels)
         try:  # slice assignment: numpy's copyto (same broadcasting and errors) without its dispatch
@@ -209,54 +276,75 @@ class ReactiveLaw:
                 f"step: q and v need {robot.n} numbers each and the reference {len(self._reference)} "
                 f"(x_d, ẋ_d, ẍ_d), got shapes {np.shape(q)}, {np.shape(v)}, {np.shape(reference)}"
             ) from exc
-        if not self._inputs_finite(terms.q, terms.v, self._reference):
-            return self._failed(NONFINITE, "non-finite state or reference", diag, t0, nz, [])
         n = robot.n
         self._d[:] = theta[:n]
         alpha = math.exp(theta[n])
         beta = math.exp(theta[n + 1])
-        robot.update_tick_terms(terms, None, None)
-        if not terms.cables_finite:
-            self.last_failure = robot.geometry_problem(q) or "non-finite cable lengths or Jacobian"
-            return self._failed(GEOMETRY, self.last_failure, diag, t0, nz, [])
-        err_p, err_o = self._track(
-            self._tracking, terms.x, self._rotation, terms.J, terms.Jdot_v, terms.v, self._reference, self._d
-        )
-        diag[_TRACKING_ERROR] = err_p
-        diag[_ORIENTATION_ERROR] = err_o
-        # With β = 0 the avoiding accelerations do not enter the cost: their gradients are only
-        # needed for hard rows (each function decides), which saves the work.
-        need_gradient = beta > 0.0
-        results = [f.evaluate(terms, need_gradient) for f in self.avoidances]
         qp = self.qp
-        k = 0
-        for res in results:  # every term in the same form: its entries, its hard row
-            for name, value in res.diagnostics.items():
-                diag[DIAGNOSTIC_INDEX[name]] = value
-            row = res.hard_row(self.period, v)
-            if row is not None:
-                qp.hard_A[k] = row[0]
-                qp.hard_lower[k] = row[1]
-                k += 1
-        qp.n_active = k
-        qdd_A = combine(results, n, self.form)
-        costs = [term.evaluate(terms, t) for term in self.costs] if self.costs else ()
-        diag[_HARD_ROWS] = k
-        qp.update_bound(
-            terms.M, terms.C, terms.G, qdd_A, alpha, beta, self.a_min, self.a_max, self.w_a, costs
-        )
+        qp.begin_assembly()
+        if self._compiled_model:  # one call from the inputs' check to the QP's arrays
+            status, k = self._prepare(
+                self._plan,
+                terms.static,
+                terms.buffers,
+                self._tracking,
+                *self._bundles,
+                self._slots.bundle,
+                qp.arrays,
+                True,
+                alpha,
+                beta,
+            )
+        else:
+            status, k = self._prepare_with_drake(alpha, beta)
+        diag = self._diag
+        if status == NONFINITE_INPUT:
+            return self._failed(NONFINITE, "non-finite state or reference", t0, nz)
+        if status == UNDEFINED_GEOMETRY:
+            self.last_failure = robot.geometry_problem(q) or "non-finite cable lengths or Jacobian"
+            return self._failed(GEOMETRY, self.last_failure, t0, nz)
+        qp.finish_assembly(k, [term.evaluate(terms, t) for term in self.costs] if self.costs else ())
         sol = self.backend.solve(qp)
         diag[_SOLVER_FLAG] = sol.exit_flag
         diag[_SOLVE_TIME] = sol.solve_time
         diag[_ITERATIONS] = sol.iterations
         if sol.status != OK:
-            return self._failed(sol.status, sol.reason, diag, t0, nz, results)
+            return self._failed(sol.status, sol.reason, t0, nz)
         finite, residual = qp.check_solution(sol.z)
         if not finite:
-            return self._failed(FAILED, f"{self.backend.name}: non-finite solution", diag, t0, nz, results)
+            return self._failed(FAILED, f"{self.backend.name}: non-finite solution", t0, nz)
         diag[_EOM_RESIDUAL] = residual
         diag[_TICK_TIME] = time.perf_counter() - t0
-        return StepResult(sol.z[n:], sol.z[:n], OK, "", np.array(diag, dtype=float), results)
+        return StepResult(sol.z[n:], sol.z[:n], OK, "", diag.copy())
+
+    def _prepare_with_drake(self, alpha: float, beta: float) -> tuple[int, int]:
+        """:func:`~drake_cable.kernels.reactive_tick.prepare_tick` for a robot whose M, C, G come
+        from Drake's plant: the inputs' check and the model terms here, then the rest compiled."""
+        terms = self.terms
+        if not self._inputs_finite(terms.q, terms.v, self._reference):
+            self._diag[:] = self._plan_fresh
+            return NONFINITE_INPUT, 0
+        self.robot.update_tick_terms(terms, None, None)
+        if not terms.cables_finite:
+            self._diag[:] = self._plan_fresh
+            return UNDEFINED_GEOMETRY, 0
+        return self._prepare(
+            self._plan,
+            terms.static,
+            terms.buffers,
+            self._tracking,
+            *self._bundles,
+            self._slots.bundle,
+            self.qp.arrays,
+            False,
+            alpha,
+            beta,
+        )
+
+    def avoidance_results(self) -> list[AvoidanceResult]:
+        """The last tick's avoidance functions, in order, as :class:`AvoidanceResult` (copies;
+        valid after a tick that got past the model terms)."""
+        return [self._slots.result(f, i) for i, f in enumerate(self.avoidances)]
 
     def describe(self, status: int, flag: float) -> str:
         """A failure's reason from its status code and the solver's exit flag."""
@@ -268,9 +356,10 @@ class ReactiveLaw:
             f"{STATUS_NAMES.get(int(status), 'unknown status')} ({self.backend.name} exit flag {int(flag)})"
         )
 
-    def _failed(self, status, reason, diag, t0, nz, results) -> StepResult:
+    def _failed(self, status, reason, t0, nz) -> StepResult:
+        diag = self._diag
         diag[_STATUS] = status
         diag[_TICK_TIME] = time.perf_counter() - t0
         n = self.robot.n
         nan = np.full(nz, np.nan)
-        return StepResult(nan[n:], nan[:n], status, reason, np.array(diag, dtype=float), results)
+        return StepResult(nan[n:], nan[:n], status, reason, diag.copy())

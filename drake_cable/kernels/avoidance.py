@@ -4,9 +4,12 @@ joint-limit margin (the math behind :mod:`drake_cable.control.manipulability`,
 :mod:`drake_cable.control.interference` and :mod:`drake_cable.control.joint_limits`).
 
 Each function's tick is one call on the tick's buffers (:data:`~drake_cable.kernels.tick.TickBuffers`)
-and the function's own bundle (tables, settings and scratch, built once); it returns h, its
-weight, whether its hard row is imposed, ∇h and the avoiding acceleration
-q̈_a = (k₁ ∇hᵀ − q̇) / T_s (or k₁ (∇hᵀ − q̇) / T_s for CASPR's form).
+and the function's own bundle (tables, settings and scratch, built once); it writes h, its
+weight, whether its hard row is imposed, ε, ∇h and the avoiding acceleration
+q̈_a = (k₁ ∇hᵀ − q̇) / T_s (or k₁ (∇hᵀ − q̇) / T_s for CASPR's form) into its slot of an
+:data:`AvoidanceSlots` bundle (``*_into``), the same for every function; :func:`stack_avoidance`
+turns the slots into the QP's hard rows, q̈_A and the diagnostics entries without knowing which
+function filled which slot (pink's tasks and limits, compiled).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from drake_cable.kernels.cable_derivatives import cable_jacobian_derivative_colu
 from drake_cable.kernels.cables import BODY_POINT, WORLD_POINT
 from drake_cable.kernels.kinematics import point_jacobian_into
 from drake_cable.kernels.segments import segment_distances_into
-from drake_cable.kernels.small_linalg import mat_t_vec_into, thin_svd
+from drake_cable.kernels.small_linalg import add_into, add_scaled_into, mat_t_vec_into, thin_svd
 from drake_cable.kernels.structs import define_struct, use_constructor
 from drake_cable.kernels.swivel_pulley import pulley_exit_jacobian
 
@@ -40,6 +43,77 @@ def sigmoid_weight(h, buffer, lambda_w):
     if z > 700.0:
         return 0.0
     return 1.0 / (1.0 + math.exp(z))
+
+
+# ---------------------------------------------------------------- slots
+
+#: One tick's avoidance functions, one slot (row) each, in the order they are evaluated: h,
+#: weight w, whether the hard row is imposed, the function's index detail (closest pair, worst
+#: coordinate; 0 where it has none), ε, ∇h (k, n) and q̈_a (k, n); and where the diagnostics
+#: vector takes h and w (``diag_h``, ``diag_w``: indices, −1 for none).
+SLOT_FIELDS = ["h", "weight", "hard", "index", "epsilon", "grad", "qdd", "diag_h", "diag_w"]
+AvoidanceSlotsType, AvoidanceSlots = define_struct("AvoidanceSlots", SLOT_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_avoidance_slots(*fields):
+    """An AvoidanceSlots from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return AvoidanceSlots(*fields)
+
+
+use_constructor(AvoidanceSlots, _new_avoidance_slots)
+
+
+@njit(cache=True)
+def write_slot(slots, i, h, weight, hard, index, epsilon, grad, qdd):
+    """Slot ``i`` of ``slots`` (:data:`AvoidanceSlots`) from one function's evaluation."""
+    slots.h[i] = h
+    slots.weight[i] = weight
+    slots.hard[i] = hard
+    slots.index[i] = index
+    slots.epsilon[i] = epsilon
+    for j in range(grad.shape[0]):
+        slots.grad[i, j] = grad[j]
+        slots.qdd[i, j] = qdd[j]
+
+
+@njit(cache=True)
+def stack_avoidance(slots, count, v, period, caspr, hard_A, hard_lower, qdd_A, diag):
+    """From the first ``count`` slots, in order: their diagnostics entries into ``diag``; the
+    hard rows T_s ∇h q̈ ≥ ε − ∇h q̇ of those imposed with ∇h ≠ 0 into ``hard_A``, ``hard_lower``
+    (:class:`~drake_cable.control.avoidance.AvoidanceResult.hard_row`); q̈_A = Σ w_i q̈_a,i (÷ n
+    when ``caspr``) into ``qdd_A`` (:func:`~drake_cable.control.avoidance.combine`, the same
+    sums). Returns the number of hard rows."""
+    n = v.shape[0]
+    k = 0
+    for i in range(count):
+        diag[slots.diag_h[i]] = slots.h[i]
+        if slots.diag_w[i] >= 0:
+            diag[slots.diag_w[i]] = slots.weight[i]
+        if not slots.hard[i]:
+            continue
+        g = slots.grad[i]
+        nonzero = False
+        for j in range(n):
+            if g[j] != 0.0:  # NaN too, as np.any
+                nonzero = True
+        if nonzero:
+            for j in range(n):
+                hard_A[k, j] = period * g[j]
+            hard_lower[k] = slots.epsilon[i] - np.dot(g, v)  # numpy's dot, the same BLAS call
+            k += 1
+    for j in range(n):
+        qdd_A[j] = 0.0
+    for i in range(count):
+        w = slots.weight[i]
+        if w == 1.0:  # 1.0 · q̈_a is q̈_a itself: no product
+            add_into(qdd_A, slots.qdd[i])
+        elif w > 0.0:
+            add_scaled_into(qdd_A, w, slots.qdd[i])
+    if caspr:
+        for j in range(n):
+            qdd_A[j] /= n
+    return k
 
 
 # ---------------------------------------------------------------- manipulability
@@ -164,7 +238,8 @@ def dexterity_value(L, columns):
 #: A manipulability function's bundle: the cable routing and tree arrays ∂L/∂q needs
 #: (:func:`~drake_cable.kernels.cable_derivatives.cable_jacobian_derivative_columns`), the
 #: cable-driven ``columns``, the ``rows`` of ∇K that can be non-zero (the joints on some cable's
-#: path), k₁, T_s, the form flag and scratch L_c (m, n_c).
+#: path), k₁, T_s, the form flag, the hard row's settings (``has_hard``, K_min, Δh, ε) and
+#: scratch L_c (m, n_c).
 MANIPULABILITY_FIELDS = [
     "point_kind",
     "point_group",
@@ -183,6 +258,10 @@ MANIPULABILITY_FIELDS = [
     "k1",
     "period",
     "caspr",
+    "has_hard",
+    "hard_limit",
+    "hard_band",
+    "epsilon",
     "L_c",
 ]
 ManipulabilityDataType, ManipulabilityData = define_struct(
@@ -238,12 +317,21 @@ def manipulability(md, tb, v, with_gradient):
     return K, grad, avoiding_acceleration(grad, v, md.k1, md.period, md.caspr)
 
 
+@njit(cache=True)
+def manipulability_into(md, tb, v, need_gradient, slots, i):
+    """:func:`manipulability` into slot ``i`` (weight 1): ∇K if ``need_gradient`` or a hard
+    row is configured; the hard row imposed while K ≤ K_min + Δh."""
+    K, grad, qdd = manipulability(md, tb, v, need_gradient or md.has_hard)
+    hard = md.has_hard and K <= md.hard_limit + md.hard_band
+    write_slot(slots, i, K, 1.0, hard, 0, md.epsilon, grad, qdd)
+
+
 # ---------------------------------------------------------------- interference
 
 
 #: An interference function's bundle: the pairs (cable segment × link, then link × link), the
 #: cable routing and tree arrays the gradient needs, the settings (buffer, λ_w, hard limit and
-#: band; ``has_hard``), k₁, T_s, the form flag and scratch (the pairs' end points, δ, s, t and
+#: band; ``has_hard``; ε), k₁, T_s, the form flag and scratch (the pairs' end points, δ, s, t and
 #: three Jacobians).
 INTERFERENCE_FIELDS = [
     "cable_seg",
@@ -265,6 +353,7 @@ INTERFERENCE_FIELDS = [
     "has_hard",
     "hard_limit",
     "hard_band",
+    "epsilon",
     "k1",
     "period",
     "caspr",
@@ -457,6 +546,13 @@ def interference(idata, tb, v, with_gradient):
     return h, index, weight, hard, grad, avoiding_acceleration(grad, v, st.k1, st.period, st.caspr)
 
 
+@njit(cache=True)
+def interference_into(idata, tb, v, need_gradient, slots, i):
+    """:func:`interference` into slot ``i`` (index: the closest pair)."""
+    h, index, weight, hard, grad, qdd = interference(idata, tb, v, need_gradient)
+    write_slot(slots, i, h, weight, hard, index, idata.epsilon, grad, qdd)
+
+
 # ---------------------------------------------------------------- joint limits
 
 
@@ -488,3 +584,40 @@ def joint_limits(q, v, coordinates, q_min, q_max, k1, period, caspr):
     grad = np.zeros(q.shape[0])
     grad[j] = sign
     return h, j, grad, avoiding_acceleration(grad, v, k1, period, caspr)
+
+
+#: A joint-limit function's bundle: the coordinates with limits and their limits, k₁, T_s, the
+#: form flag, and the weight's and hard row's settings (buffer, λ_w, ``has_hard``, h_min, Δh, ε).
+JOINT_LIMITS_FIELDS = [
+    "coordinates",
+    "q_min",
+    "q_max",
+    "k1",
+    "period",
+    "caspr",
+    "buffer",
+    "lambda_w",
+    "has_hard",
+    "hard_limit",
+    "hard_band",
+    "epsilon",
+]
+JointLimitsDataType, JointLimitsData = define_struct("JointLimitsData", JOINT_LIMITS_FIELDS, __name__)
+
+
+@njit(cache=True)
+def _new_joint_limits_data(*fields):
+    """A JointLimitsData from Python (see :func:`~drake_cable.kernels.structs.use_constructor`)."""
+    return JointLimitsData(*fields)
+
+
+use_constructor(JointLimitsData, _new_joint_limits_data)
+
+
+@njit(cache=True)
+def joint_limits_into(ld, q, v, slots, i):
+    """:func:`joint_limits` into slot ``i`` (index: the worst coordinate), with the sigmoid
+    weight and the hard row imposed while h ≤ h_min + Δh."""
+    h, j, grad, qdd = joint_limits(q, v, ld.coordinates, ld.q_min, ld.q_max, ld.k1, ld.period, ld.caspr)
+    hard = ld.has_hard and h <= ld.hard_limit + ld.hard_band
+    write_slot(slots, i, h, sigmoid_weight(h, ld.buffer, ld.lambda_w), hard, j, ld.epsilon, grad, qdd)

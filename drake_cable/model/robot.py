@@ -435,13 +435,14 @@ class CableRobot:
             buffers=buffers,
             x_drake=arrays["x_drake"],
             kinematics=compiled_entry(tick_kinematics, self._tick_static, buffers, q, v),
+            static=self._tick_static,
         )
 
     def update_tick_terms(self, terms: TickTerms, q: np.ndarray | None, v: np.ndarray | None) -> TickTerms:
         """Overwrite ``terms`` (from :meth:`tick_workspace`) with the terms at (q, v) and return
         it: one compiled call for the kinematics and, where they cover the robot
         (:attr:`dynamics_problem` is None), the compiled M, C, G, written into the workspace's
-        arrays; else M, C, G from one plant context update (new arrays).
+        arrays; else M, C, G from one plant context update, copied into the same arrays.
         ``q`` and ``v`` (n,) are copied into the workspace's own ``terms.q``, ``terms.v`` (None:
         they are there already; the control tick's path: no other checks)."""
         if q is not None:
@@ -456,14 +457,14 @@ class CableRobot:
         plant.SetPositionsAndVelocities(ctx, terms.x_drake)
         self._q_key = self._v_key = None
         if self.info.identity:
-            terms.M = plant.CalcMassMatrix(ctx)
-            terms.C = plant.CalcBiasTerm(ctx)
-            terms.G = -plant.CalcGravityGeneralizedForces(ctx)
+            terms.M[:] = plant.CalcMassMatrix(ctx)
+            terms.C[:] = plant.CalcBiasTerm(ctx)
+            terms.G[:] = -plant.CalcGravityGeneralizedForces(ctx)
         else:
             index = self.info.v_index
-            terms.M = plant.CalcMassMatrix(ctx)[np.ix_(index, index)]
-            terms.C = plant.CalcBiasTerm(ctx)[index]
-            terms.G = -plant.CalcGravityGeneralizedForces(ctx)[index]
+            terms.M[:] = plant.CalcMassMatrix(ctx)[np.ix_(index, index)]
+            terms.C[:] = plant.CalcBiasTerm(ctx)[index]
+            terms.G[:] = -plant.CalcGravityGeneralizedForces(ctx)[index]
         return terms
 
     def cable_jacobian_derivative(self, terms: TickTerms) -> np.ndarray:

@@ -31,6 +31,8 @@ class TickTerms:
         buffers: the same arrays (and scratch) bundled for the compiled tick
             (:data:`drake_cable.kernels.tick.TickBuffers`); x_drake: (2n,) the state in
             Drake's order, as last set on the robot's plant context.
+        static: the robot's tables for the compiled tick
+            (:data:`drake_cable.kernels.tick.TickStatic`), what ``kinematics`` takes first.
         kinematics: the compiled entry point of :func:`drake_cable.kernels.tick.tick_kinematics`
             for this workspace's own ``buffers``, ``q`` and ``v`` (no numba dispatch per tick;
             see :mod:`drake_cable.kernels.entry`). ``q`` and ``v`` are the workspace's arrays:
@@ -62,4 +64,5 @@ class TickTerms:
     buffers: object = field(default=None, repr=False, compare=False)
     x_drake: np.ndarray | None = field(default=None, repr=False, compare=False)
     kinematics: object = field(default=None, repr=False, compare=False)
+    static: object = field(default=None, repr=False, compare=False)
     cables_finite: bool = True
