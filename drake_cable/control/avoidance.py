@@ -41,6 +41,7 @@ __all__ = [
     "AvoidanceResult",
     "AvoidanceSlots",
     "AvoidanceTerm",
+    "hard_row_fields",
 ]
 
 
@@ -69,6 +70,18 @@ class AvoidanceResult:
     epsilon: float
     detail: dict
     diagnostics: dict = field(default_factory=dict)
+
+
+def hard_row_fields(settings) -> tuple[bool, float, float, float]:
+    """The hard row's settings as the compiled bundles take them: (whether there is one, h_min
+    (NaN if none), Δh, ε)."""
+    limit = settings.hard_limit
+    return (
+        limit is not None,
+        float(limit) if limit is not None else np.nan,
+        float(settings.hard_band),
+        float(settings.epsilon),
+    )
 
 
 class AvoidanceSlots:

@@ -20,7 +20,7 @@ The weight is the paper's sigmoid w = 1/(1 + exp(λ_w (δ_min − ε_buf))).
 import numpy as np
 
 from drake_cable.config.controller import InterferenceSettings
-from drake_cable.control.avoidance import AvoidanceTerm
+from drake_cable.control.avoidance import AvoidanceTerm, hard_row_fields
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
@@ -90,10 +90,7 @@ class InterferenceAvoidance(AvoidanceTerm):
             tree.ancestor_or_self,
             float(settings.buffer),
             float(settings.lambda_w),
-            settings.hard_limit is not None,
-            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
-            float(settings.hard_band),
-            float(settings.epsilon),
+            *hard_row_fields(settings),
             float(settings.k1),
             float(period),
             form == "caspr",

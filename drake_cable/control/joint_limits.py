@@ -13,7 +13,7 @@ so the term fades in as a joint comes within ``buffer`` of a limit.
 import numpy as np
 
 from drake_cable.config.controller import JointLimitSettings
-from drake_cable.control.avoidance import AvoidanceTerm
+from drake_cable.control.avoidance import AvoidanceTerm, hard_row_fields
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
@@ -47,10 +47,7 @@ class JointLimitAvoidance(AvoidanceTerm):
             form == "caspr",
             float(settings.buffer),
             float(settings.lambda_w),
-            settings.hard_limit is not None,
-            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
-            float(settings.hard_band),
-            float(settings.epsilon),
+            *hard_row_fields(settings),
         )
         self._kernel = WorkspaceEntry(kernels.joint_limits_into)  # no numba dispatch per tick
 

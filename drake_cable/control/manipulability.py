@@ -21,7 +21,7 @@ of the singular values, of the range projector and of η
 import numpy as np
 
 from drake_cable.config.controller import ManipulabilitySettings
-from drake_cable.control.avoidance import AvoidanceTerm
+from drake_cable.control.avoidance import AvoidanceTerm, hard_row_fields
 from drake_cable.kernels import avoidance as kernels
 from drake_cable.kernels.entry import WorkspaceEntry
 
@@ -69,10 +69,7 @@ class ManipulabilityAvoidance(AvoidanceTerm):
             float(settings.k1),
             float(period),
             form == "caspr",
-            settings.hard_limit is not None,
-            float(settings.hard_limit) if settings.hard_limit is not None else np.nan,
-            float(settings.hard_band),
-            float(settings.epsilon),
+            *hard_row_fields(settings),
             np.zeros((robot.m, len(self.columns))),
         )
         self.kernel_data = self._data

@@ -3,8 +3,9 @@ framework so that it can be tested alone.
 
 Given the state (q, q̇), the reference [x_d; ẋ_d; ẍ_d] and θ = [d_1..d_n, ln α, ln β]:
 
-1. model terms at (q, q̇) from one context update (``CableRobot.update_tick_terms``, into the
-   law's own :class:`~drake_cable.model.tick_terms.TickTerms`);
+1. model terms at (q, q̇) (the compiled kinematics and, where they cover the robot, dynamics;
+   else M, C, G from Drake's plant: ``CableRobot.update_tick_terms``), into the law's own
+   :class:`~drake_cable.model.tick_terms.TickTerms`;
 2. tracking: e, b and q̈_T (:mod:`~drake_cable.control.tracking`);
 3. avoidance: each function's q̈_a, weight and hard row; q̈_A = Σ w_i q̈_a,i;
 4. further cost terms: the null-space damping / posture term when its weight is > 0
@@ -191,7 +192,6 @@ class ReactiveLaw:
             k for k, b in zip(_COMPILED_ORDER, bundles) if b is not None
         ]:
             raise AssertionError("the avoidance functions must come in the compiled tick's order")
-        self._bundles = tuple(bundles)
         self._diag = new_diagnostics()
         self._plan_fresh = new_diagnostics()
         self._plan = TickPlan(
@@ -212,20 +212,18 @@ class ReactiveLaw:
             float(self.period),
             self.form == "caspr",
         )
-        self._prepare = compiled_entry(
-            prepare_tick,
+        # everything prepare_tick takes before (kinematics, α, β): the same objects at every tick
+        self._prepare_args = (
             self._plan,
             terms.static,
             terms.buffers,
             self._tracking,
-            *self._bundles,
+            *bundles,
             self._slots.bundle,
             self.qp.arrays,
-            True,
-            0.0,
-            0.0,
         )
-        # the tick's own arrays of the model terms (update_tick_terms copies Drake's M, C, G there)
+        self._prepare = compiled_entry(prepare_tick, *self._prepare_args, True, 0.0, 0.0)
+        # M, C, G compiled in the call, else Drake's (update_tick_terms copies them into the workspace)
         self._compiled_model = robot.dynamics_problem is None
 
     @property
@@ -283,18 +281,7 @@ class ReactiveLaw:
         qp = self.qp
         qp.begin_assembly()
         if self._compiled_model:  # one call from the inputs' check to the QP's arrays
-            status, k = self._prepare(
-                self._plan,
-                terms.static,
-                terms.buffers,
-                self._tracking,
-                *self._bundles,
-                self._slots.bundle,
-                qp.arrays,
-                True,
-                alpha,
-                beta,
-            )
+            status, k = self._prepare(*self._prepare_args, True, alpha, beta)
         else:
             status, k = self._prepare_with_drake(alpha, beta)
         diag = self._diag
@@ -328,18 +315,7 @@ class ReactiveLaw:
         if not terms.cables_finite:
             self._diag[:] = self._plan_fresh
             return UNDEFINED_GEOMETRY, 0
-        return self._prepare(
-            self._plan,
-            terms.static,
-            terms.buffers,
-            self._tracking,
-            *self._bundles,
-            self._slots.bundle,
-            self.qp.arrays,
-            False,
-            alpha,
-            beta,
-        )
+        return self._prepare(*self._prepare_args, False, alpha, beta)
 
     def avoidance_results(self) -> list[AvoidanceResult]:
         """The last tick's avoidance functions, in order, as :class:`AvoidanceResult` (copies;

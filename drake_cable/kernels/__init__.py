@@ -5,8 +5,9 @@ Every module here imports only numpy, numba, math and other modules of this pack
 compiled ahead, at install time, by ``drake-cable compile`` (short runs that reach every kernel
 family, into numba's cache); :mod:`~drake_cable.kernels.cache` drops that cache when any source
 of the package changed, since numba only notices a change of a kernel's own file. The callers
-(the robot model, the control tick, the LeafSystems) own the data and pass preallocated arrays; the kernels write into them, so one tick makes a handful of
-compiled calls and allocates little. The control tick's products of small matrices (m ≤ 8
+(the robot model, the control tick, the LeafSystems) own the data and pass preallocated
+arrays; the kernels write into them, so one control tick makes two compiled calls (up to the
+solve, and the solution's check) and allocates little. The control tick's products of small matrices (m ≤ 8
 cables, n ≤ 12 coordinates) are written as loops, not numpy's ``@`` (each a BLAS call and an
 allocation), and the manipulability gradient's SVD is a Jacobi SVD
 (:mod:`~drake_cable.kernels.small_linalg`); tests/test_kernels_*.py compare each with the numpy
@@ -16,11 +17,14 @@ Modules: :mod:`~drake_cable.kernels.kinematics` (joint tree, point Jacobians and
 :mod:`~drake_cable.kernels.swivel_pulley`, :mod:`~drake_cable.kernels.cables` (geometry, L,
 wrenches and generalized forces), :mod:`~drake_cable.kernels.cable_derivatives` (∂L/∂q),
 :mod:`~drake_cable.kernels.tick` (every kinematic term of one tick in one call),
-:mod:`~drake_cable.kernels.dynamics` (M, C(q, q̇)q̇, G from the joint frames; not yet in the tick),
+:mod:`~drake_cable.kernels.dynamics` (M, C(q, q̇)q̇, G from the joint frames, in the tick where they
+cover the robot),
 :mod:`~drake_cable.kernels.rotations`, :mod:`~drake_cable.kernels.tracking`,
 :mod:`~drake_cable.kernels.segments`, :mod:`~drake_cable.kernels.small_linalg` (a thin SVD),
 :mod:`~drake_cable.kernels.avoidance` (manipulability,
-interference, joint limits), :mod:`~drake_cable.kernels.qp` (the reactive QP's arrays) and
+interference, joint limits, each into its slot, and the slots stacked),
+:mod:`~drake_cable.kernels.qp` (the reactive QP's arrays), :mod:`~drake_cable.kernels.reactive_tick`
+(the control tick up to the solve in one call) and
 :mod:`~drake_cable.kernels.actuation` (the cable force system's output); :mod:`~drake_cable.kernels.entry`
 (a kernel's compiled entry point, called without numba's per-call dispatch).
 """
