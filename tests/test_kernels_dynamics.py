@@ -7,8 +7,9 @@ robot of CASPR's library that loads.
 
 Two comparisons: the kernel fed with Drake's own body poses and joint frames (the dynamics
 alone: 1e-12 of each term's norm on every robot), and the kernel fed with the compiled
-kinematics, as the control tick would (1e-12 up to 12 joints; the compiled kinematics lose
-orthogonality along the 24-joint chains of CASPR's snakes, see TOL_LONG_CHAIN)."""
+kinematics, as the control tick would (1e-12 on every robot, CASPR's 24-joint snakes included:
+the compiled kinematics compose each rotation about the joint's own unit axis, so they stay
+orthogonal along long chains)."""
 
 from __future__ import annotations
 
@@ -40,11 +41,6 @@ from tests.test_model_fixed_bodies import welded_model
 from tests.test_model_multibody_file import head_model, mjcf_model, planar_model
 
 TOL = 1e-12
-#: The compiled kinematics (kernels/kinematics.py) compose each child rotation about the world
-#: axis a = R_F·axis; a rotation's rounding error makes a slightly non-unit, which the next
-#: Rodrigues rotation amplifies, so along a 24-joint chain R drifts from orthogonal by up to
-#: ~3e-10 (measured on SJTUSnake, 8S_neck) and M, C, G follow. Drake's poses keep 1e-12 there.
-TOL_LONG_CHAIN = 1e-9
 STATES = 6
 REPO = Path(__file__).resolve().parents[1]
 
@@ -142,9 +138,9 @@ def test_the_kernel_on_the_compiled_kinematics_gives_drakes_terms(all_robots):
         for q, v in _states(robot, seed=2):
             rel = _relative(drake_terms(robot.info, context, q, v), kernel_terms(tables, q, v), v)
             worst[name] = max(worst.get(name, 0.0), *rel)
-    bad = {n: w for n, w in worst.items() if not w <= (TOL if all_robots[n].n <= 12 else TOL_LONG_CHAIN)}
+    bad = {n: w for n, w in worst.items() if not w <= TOL}
     assert not bad, bad
-    assert max(w for n, w in worst.items() if all_robots[n].n <= 12) <= TOL
+    assert max(all_robots[n].n for n in worst) >= 24  # the long chains were among them
 
 
 def test_the_coverage_check_accepts_every_robot(all_robots):

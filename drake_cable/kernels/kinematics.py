@@ -75,18 +75,22 @@ def joint_kinematics_into(q, order, parent, frame, axis, kind, R, p, a, o):
         for r in range(3):
             a[k, r] = Rf[r, 0] * axis[k, 0] + Rf[r, 1] * axis[k, 1] + Rf[r, 2] * axis[k, 2]
         if kind[k] & 1:
-            # R_k = R_F · Rot(axis, q) = Rot_W(a, q) · R_F (Rodrigues about the world axis a)
+            # R_k = R_F · Rot(axis, q), Rodrigues about the joint's own unit axis: composing
+            # about the world axis a = R_F·axis instead (the same rotation) lets a's rounding
+            # error grow the next rotation's, so R drifted from orthogonal along long chains
+            # (1.7e-9 on a 24-joint snake); this way the error only adds up joint by joint.
             cq, sq = np.cos(q[k]), np.sin(q[k])
-            x, y, z = a[k, 0], a[k, 1], a[k, 2]
+            x, y, z = axis[k, 0], axis[k, 1], axis[k, 2]
             C = 1.0 - cq
             m00, m01, m02 = cq + x * x * C, x * y * C - z * sq, x * z * C + y * sq
             m10, m11, m12 = y * x * C + z * sq, cq + y * y * C, y * z * C - x * sq
             m20, m21, m22 = z * x * C - y * sq, z * y * C + x * sq, cq + z * z * C
-            for c in range(3):
-                R[k, 0, c] = m00 * Rf[0, c] + m01 * Rf[1, c] + m02 * Rf[2, c]
-                R[k, 1, c] = m10 * Rf[0, c] + m11 * Rf[1, c] + m12 * Rf[2, c]
-                R[k, 2, c] = m20 * Rf[0, c] + m21 * Rf[1, c] + m22 * Rf[2, c]
-                p[k, c] = o[k, c]
+            for r in range(3):
+                f0, f1, f2 = Rf[r, 0], Rf[r, 1], Rf[r, 2]
+                R[k, r, 0] = f0 * m00 + f1 * m10 + f2 * m20
+                R[k, r, 1] = f0 * m01 + f1 * m11 + f2 * m21
+                R[k, r, 2] = f0 * m02 + f1 * m12 + f2 * m22
+                p[k, r] = o[k, r]
         else:
             for r in range(3):
                 for c in range(3):

@@ -22,11 +22,11 @@ from drake_cable.kernels.kinematics import joint_kinematics
 from drake_cable.model.dynamics_tables import DynamicsTables
 from drake_cable.model.plant import PlantInfo
 
-#: Largest difference accepted, relative to the norm of Drake's term (Frobenius for M). Up to
-#: 12 joints the two agree to ~3e-14; along 24-joint chains the compiled kinematics' rotations
-#: drift from orthogonal (~1e-10 relative in M, C, G, tests/test_kernels_dynamics.py), so the
-#: bound leaves room for that. A modelling difference (a mass property, an axis) shows as far
-#: more; the structural checks catch the rest.
+#: Largest difference accepted, relative to the norm of Drake's term (Frobenius for M). On
+#: every robot tested, CASPR's 24-joint snakes included, the two agree to ~3e-15
+#: (tests/test_kernels_dynamics.py); the bound leaves room for longer chains and harder
+#: states. A modelling difference (a mass property, an axis) shows as far more; the structural
+#: checks catch the rest.
 TOLERANCE = 1e-8
 
 
