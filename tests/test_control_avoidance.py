@@ -112,7 +112,7 @@ def test_manipulability_skips_only_rows_that_are_exactly_zero(robots):
         q = robot.q_initial + 0.3 * rng.uniform(-1, 1, robot.n)
         terms = terms_at(robot, q)
         result = f.evaluate(terms)
-        K, grad = every_row(f._data, terms.buffers, np.arange(robot.n))
+        K, grad = every_row(f.kernel_data, terms.buffers, np.arange(robot.n))
         assert K == result.h
         np.testing.assert_array_equal(grad, result.gradient)
         assert np.all(grad[~on_path] == 0.0) and np.any(grad[on_path] != 0.0)
@@ -285,10 +285,10 @@ def test_each_function_gives_the_dispatcher_s_result_on_any_workspace(robots):
         v = 0.1 * rng.uniform(-1, 1, robot.n)
         robot.update_tick_terms(terms, list(q), v)  # any sequence: copied into the workspace
         assert terms.q is not q and np.array_equal(terms.q, q) and np.array_equal(terms.v, v)
-        K, grad, qdd = kernels.manipulability(man._data, terms.buffers, terms.v, True)
+        K, grad, qdd = kernels.manipulability(man.kernel_data, terms.buffers, terms.v, True)
         got = man.evaluate(terms)
         assert got.h == K and np.array_equal(got.gradient, grad) and np.array_equal(got.qdd, qdd)
-        h, _, weight, _, grad, qdd = kernels.interference(inter._data, terms.buffers, terms.v, True)
+        h, _, weight, _, grad, qdd = kernels.interference(inter.kernel_data, terms.buffers, terms.v, True)
         got = inter.evaluate(terms)
         assert (got.h, got.weight) == (h, weight) and np.array_equal(got.qdd, qdd)
         h, _, grad, qdd = kernels.joint_limits(

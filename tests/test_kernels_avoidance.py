@@ -130,8 +130,8 @@ def test_the_manipulability_gradient_loops_equal_the_numpy_products(robots, name
     f = ManipulabilityAvoidance(robot, ManipulabilitySettings(), 0.01)
     for q, v in random_states(robot, 25, seed=11):
         terms = robot.tick_terms(q, v)
-        K, grad, qdd = avoidance.manipulability(f._data, terms.buffers, v, True)
-        K_ref, grad_ref = dexterity_and_gradient_blas(*manipulability_inputs(f._data, terms.buffers))
+        K, grad, qdd = avoidance.manipulability(f.kernel_data, terms.buffers, v, True)
+        K_ref, grad_ref = dexterity_and_gradient_blas(*manipulability_inputs(f.kernel_data, terms.buffers))
         assert K != 0.0
         assert abs(K - K_ref) <= RTOL * abs(K_ref)
         assert_close(grad, grad_ref)
@@ -147,18 +147,18 @@ def test_the_pair_gradient_loops_equal_the_numpy_products(robots, name):
     checked = 0
     for q, v in random_states(robot, 6, seed=12, spread=0.1):
         terms = robot.tick_terms(q, v)
-        avoidance.interference(f._data, terms.buffers, v, True)
+        avoidance.interference(f.kernel_data, terms.buffers, v, True)
         dist, s, t = f.distances(terms.cable_segments, terms.link_segments)
         for index in range(dist.shape[0]):
             if dist[index] < 1e-9:
                 continue
-            grad = avoidance.pair_gradient(f._data, terms.buffers, index, s[index], t[index])
-            ref = pair_gradient_blas(f._data, terms.buffers, index, s[index], t[index])
+            grad = avoidance.pair_gradient(f.kernel_data, terms.buffers, index, s[index], t[index])
+            ref = pair_gradient_blas(f.kernel_data, terms.buffers, index, s[index], t[index])
             if np.max(np.abs(ref)) < 1e-9:  # δ does not move with q (rounding noise only)
                 assert np.max(np.abs(grad)) < 1e-15
                 continue
             assert_close(grad, ref)
             checked += 1
-        i, si, ti = closest_pair(f._data, terms.buffers)
+        i, si, ti = closest_pair(f.kernel_data, terms.buffers)
         assert si == s[i] and ti == t[i]
     assert checked >= 12

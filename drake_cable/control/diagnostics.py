@@ -71,17 +71,7 @@ _FRESH = np.zeros(len(DIAGNOSTIC_FIELDS))
 _FRESH[[getattr(FIELD, name) for name in _NAN_FIELDS]] = np.nan
 
 
-_FRESH_VALUES = _FRESH.tolist()
-
-
 def new_diagnostics() -> np.ndarray:
     """A fresh diagnostics vector (plain array, indexed by :data:`FIELD`): zeros, NaN where a
     term is absent."""
     return _FRESH.copy()
-
-
-def new_diagnostics_list() -> list[float]:
-    """The entries of :func:`new_diagnostics` as a list: the tick fills it item by item (a
-    list's item assignment costs a fraction of an array's) and makes the vector once,
-    ``np.array(values, dtype=float)``."""
-    return _FRESH_VALUES.copy()

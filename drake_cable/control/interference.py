@@ -73,7 +73,7 @@ class InterferenceAvoidance(AvoidanceTerm):
         tree = robot.kinematic_tree.kernel
         k = self.n_pairs
         n = robot.n
-        self._data = kernels.InterferenceData(
+        self.kernel_data = kernels.InterferenceData(
             self._cable_seg,
             self._cable_link,
             self._pair_a,
@@ -102,7 +102,6 @@ class InterferenceAvoidance(AvoidanceTerm):
             np.zeros((3, n)),
             np.zeros((3, n)),
         )
-        self.kernel_data = self._data
         self._kernel = WorkspaceEntry(kernels.interference_into)  # no numba dispatch per tick
 
     def pair_label(self, index: int) -> str:
@@ -120,11 +119,11 @@ class InterferenceAvoidance(AvoidanceTerm):
 
     def _gradient(self, terms, index: int, s: float, t: float) -> np.ndarray:
         """∇δ of pair ``index`` at its closest-point parameters (module docstring)."""
-        return kernels.pair_gradient(self._data, terms.buffers, index, s, t)
+        return kernels.pair_gradient(self.kernel_data, terms.buffers, index, s, t)
 
     def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
         """δ_min, w, hard row, ∇δ_min (only if ``need_gradient`` or the hard row is imposed,
         else zeros) and q̈_a into slot ``i``; the slot's index is the closest pair."""
         self._kernel(
-            terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient), slots, i
+            terms.buffers, terms.v, self.kernel_data, terms.buffers, terms.v, bool(need_gradient), slots, i
         )

@@ -50,7 +50,7 @@ class ManipulabilityAvoidance(AvoidanceTerm):
             )
         t = robot.cable_tables.kernel
         tree = robot.kinematic_tree.kernel
-        self._data = kernels.ManipulabilityData(
+        self.kernel_data = kernels.ManipulabilityData(
             t.point_kind,
             t.point_group,
             t.slot_next,
@@ -72,7 +72,6 @@ class ManipulabilityAvoidance(AvoidanceTerm):
             *hard_row_fields(settings),
             np.zeros((robot.m, len(self.columns))),
         )
-        self.kernel_data = self._data
         self._kernel = WorkspaceEntry(kernels.manipulability)  # no numba dispatch per tick
         self._into = WorkspaceEntry(kernels.manipulability_into)
 
@@ -82,10 +81,12 @@ class ManipulabilityAvoidance(AvoidanceTerm):
 
     def value_and_gradient(self, terms) -> tuple[float, np.ndarray]:
         """K and the analytic ∇K at the tick's state (∂L/∂q from the tick's points and Jacobians)."""
-        K, grad, _ = self._kernel(terms.buffers, terms.v, self._data, terms.buffers, terms.v, True)
+        K, grad, _ = self._kernel(terms.buffers, terms.v, self.kernel_data, terms.buffers, terms.v, True)
         return float(K), grad
 
     def evaluate_into(self, terms, need_gradient: bool, slots, i: int) -> None:
         """K, weight 1, hard row, ∇K (only if ``need_gradient`` or a hard row is configured,
         else zeros) and q̈_a into slot ``i``."""
-        self._into(terms.buffers, terms.v, self._data, terms.buffers, terms.v, bool(need_gradient), slots, i)
+        self._into(
+            terms.buffers, terms.v, self.kernel_data, terms.buffers, terms.v, bool(need_gradient), slots, i
+        )

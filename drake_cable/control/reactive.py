@@ -131,7 +131,7 @@ class ReactiveLaw:
         if settings.joint_limits.enabled:
             self.avoidances.append(JointLimitAvoidance(robot, settings.joint_limits, self.period, self.form))
         self.notes = []
-        if settings.manipulability.enabled:  # last: its finite differences move the context
+        if settings.manipulability.enabled:
             if robot.m == 0 or len(robot.cable_driven_coordinates) == 0:
                 what = (
                     "no cables"
@@ -182,16 +182,11 @@ class ReactiveLaw:
         self._d = np.zeros(robot.n)
         terms = self.terms
         self._rotation = self._no_rotation if terms.R is None else terms.R
-        self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
+        # the slots in the compiled tick's order; its arguments: each kind's bundle, or None
+        self.avoidances.sort(key=lambda f: _COMPILED_ORDER.index(type(f)))
         self._slots = AvoidanceSlots(self.avoidances, robot.n)
-        bundles = []
-        for kind in _COMPILED_ORDER:
-            present = [f for f in self.avoidances if isinstance(f, kind)]
-            bundles.append(present[0].kernel_data if present else None)
-        if [type(f) for f in self.avoidances] != [
-            k for k, b in zip(_COMPILED_ORDER, bundles) if b is not None
-        ]:
-            raise AssertionError("the avoidance functions must come in the compiled tick's order")
+        by_kind = {type(f): f.kernel_data for f in self.avoidances}
+        bundles = [by_kind.get(kind) for kind in _COMPILED_ORDER]
         self._diag = new_diagnostics()
         self._plan_fresh = new_diagnostics()
         self._plan = TickPlan(
@@ -223,8 +218,11 @@ class ReactiveLaw:
             self.qp.arrays,
         )
         self._prepare = compiled_entry(prepare_tick, *self._prepare_args, True, 0.0, 0.0)
-        # M, C, G compiled in the call, else Drake's (update_tick_terms copies them into the workspace)
+        # M, C, G compiled in the call, else Drake's (update_tick_terms copies them into the
+        # workspace), after the inputs' check done here
         self._compiled_model = robot.dynamics_problem is None
+        if not self._compiled_model:
+            self._inputs_finite = compiled_entry(all_finite3, terms.q, terms.v, self._reference)
 
     @property
     def a_min(self) -> np.ndarray:
@@ -308,12 +306,11 @@ class ReactiveLaw:
         """:func:`~drake_cable.kernels.reactive_tick.prepare_tick` for a robot whose M, C, G come
         from Drake's plant: the inputs' check and the model terms here, then the rest compiled."""
         terms = self.terms
+        self._diag[:] = self._plan_fresh  # as the compiled call starts (it does so again)
         if not self._inputs_finite(terms.q, terms.v, self._reference):
-            self._diag[:] = self._plan_fresh
             return NONFINITE_INPUT, 0
         self.robot.update_tick_terms(terms, None, None)
         if not terms.cables_finite:
-            self._diag[:] = self._plan_fresh
             return UNDEFINED_GEOMETRY, 0
         return self._prepare(*self._prepare_args, False, alpha, beta)
 

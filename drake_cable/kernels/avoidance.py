@@ -45,6 +45,12 @@ def sigmoid_weight(h, buffer, lambda_w):
     return 1.0 / (1.0 + math.exp(z))
 
 
+@njit(cache=True)
+def hard_row_imposed(has_hard, h, hard_limit, hard_band):
+    """Whether the hard row is imposed: while h ≤ h_min + Δh, and never without a hard row."""
+    return has_hard and h <= hard_limit + hard_band
+
+
 # ---------------------------------------------------------------- slots
 
 #: One tick's avoidance functions, one slot (row) each, in the order they are evaluated: h,
@@ -81,9 +87,8 @@ def write_slot(slots, i, h, weight, hard, index, epsilon, grad, qdd):
 def stack_avoidance(slots, count, v, period, caspr, hard_A, hard_lower, qdd_A, diag):
     """From the first ``count`` slots, in order: their diagnostics entries into ``diag``; the
     hard rows T_s ∇h q̈ ≥ ε − ∇h q̇ of those imposed with ∇h ≠ 0 into ``hard_A``, ``hard_lower``
-    (:class:`~drake_cable.control.avoidance.AvoidanceResult.hard_row`); q̈_A = Σ w_i q̈_a,i (÷ n
-    when ``caspr``) into ``qdd_A`` (:func:`~drake_cable.control.avoidance.combine`, the same
-    sums). Returns the number of hard rows."""
+    (the paper's hard linear constraint with q̇ = q̇_p + T_s q̈); q̈_A = Σ w_i q̈_a,i (÷ n when
+    ``caspr``) into ``qdd_A``. Returns the number of hard rows."""
     n = v.shape[0]
     k = 0
     for i in range(count):
@@ -97,6 +102,7 @@ def stack_avoidance(slots, count, v, period, caspr, hard_A, hard_lower, qdd_A, d
         for j in range(n):
             if g[j] != 0.0:  # NaN too, as np.any
                 nonzero = True
+                break
         if nonzero:
             for j in range(n):
                 hard_A[k, j] = period * g[j]
@@ -322,7 +328,7 @@ def manipulability_into(md, tb, v, need_gradient, slots, i):
     """:func:`manipulability` into slot ``i`` (weight 1): ∇K if ``need_gradient`` or a hard
     row is configured; the hard row imposed while K ≤ K_min + Δh."""
     K, grad, qdd = manipulability(md, tb, v, need_gradient or md.has_hard)
-    hard = md.has_hard and K <= md.hard_limit + md.hard_band
+    hard = hard_row_imposed(md.has_hard, K, md.hard_limit, md.hard_band)
     write_slot(slots, i, K, 1.0, hard, 0, md.epsilon, grad, qdd)
 
 
@@ -537,7 +543,7 @@ def interference(idata, tb, v, with_gradient):
     interference_distances(st, tb)
     index = np.argmin(st.dist)
     h = st.dist[index]
-    hard = st.has_hard and h <= st.hard_limit + st.hard_band
+    hard = hard_row_imposed(st.has_hard, h, st.hard_limit, st.hard_band)
     weight = sigmoid_weight(h, st.buffer, st.lambda_w)
     if hard or (with_gradient and weight > 0.0):
         grad = pair_gradient(st, tb, index, st.s[index], st.t[index])
@@ -619,5 +625,5 @@ def joint_limits_into(ld, q, v, slots, i):
     """:func:`joint_limits` into slot ``i`` (index: the worst coordinate), with the sigmoid
     weight and the hard row imposed while h ≤ h_min + Δh."""
     h, j, grad, qdd = joint_limits(q, v, ld.coordinates, ld.q_min, ld.q_max, ld.k1, ld.period, ld.caspr)
-    hard = ld.has_hard and h <= ld.hard_limit + ld.hard_band
+    hard = hard_row_imposed(ld.has_hard, h, ld.hard_limit, ld.hard_band)
     write_slot(slots, i, h, sigmoid_weight(h, ld.buffer, ld.lambda_w), hard, j, ld.epsilon, grad, qdd)

@@ -9,8 +9,8 @@ and its branch is compiled out), the slots stacked into hard rows, q̈_A and dia
 (:func:`~drake_cable.kernels.avoidance.stack_avoidance`) and the QP's arrays
 (:func:`~drake_cable.kernels.qp.assemble`). Every step is the function the separate calls used,
 in the same order, so the arithmetic is theirs; what the single call saves is the Python
-between them (measured: ~60 µs of a SpiderArm tick's ~75 µs inside a run were kernels and
-~35 µs Python around them).
+between them (measured: about 35 µs of a SpiderArm tick's ~75 µs inside a run, when these
+were eight calls).
 """
 
 from __future__ import annotations
